@@ -108,11 +108,16 @@ class Arc:
         `max_iter` default to the Arc's.
         """
         tol = self.tol if tol is None else tol
+        max_iter = self.max_iter if max_iter is None else max_iter
         u, lam = (base.u + h * t.u, base.lam + h * t.lam) if guess is None else (guess[0].copy(), guess[1])
+        if self.p.corrector is not None:  # the same Newton iteration, compiled for the model
+            out = self.p.corrector(self, base, t, h, u, float(lam), tol, max_iter)
+            if out is not NotImplemented:
+                return out
         wt = self.w2 * t.u
         ctl = self.c2 * t.lam
         prev = first = np.inf
-        for it in range(1, (self.max_iter if max_iter is None else max_iter) + 1):
+        for it in range(1, max_iter + 1):
             r, F, f = self.evaluate(u, lam)
             if F.singular or not np.all(np.isfinite(r)):
                 return None

@@ -53,6 +53,9 @@ class Problem:
     tol_scale: per-dof weights of the Newton convergence test (default: ``scale``, and 1
         for dofs whose scale is 0, i.e. radians for rotations).
     u0: start state at λ = 0 (default zeros); it must be an equilibrium.
+    corrector(arc, base, t, h, u_guess, λ_guess, tol, max_iter) -> Point | None: an optional
+        compiled equivalent of ``Arc.correct``'s Newton loop (it adds its factorisations to
+        ``arc.factorizations``); NotImplemented hands the step back to the Python loop.
     """
 
     n: int
@@ -65,6 +68,7 @@ class Problem:
     symmetric: bool = True
     tol_scale: np.ndarray | None = None
     u0: np.ndarray | None = None
+    corrector: Callable | None = None
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,7 @@ from gsgcad.errors import InputError
 from gsgcad.mechanics.case import FrameCase, parse_case
 from gsgcad.mechanics.continuation import Problem, TraceResult, trace
 from gsgcad.mechanics.corotational import beam, pressure
-from gsgcad.mechanics.linalg import Band, band_layout
+from gsgcad.mechanics.linalg import Band, SymBand, band_layout
 from gsgcad.mechanics.symmetry import mirror_map
 
 _FOLDED = 0.5 * np.pi  # rad: local element rotation beyond which a state is refused
@@ -117,6 +117,17 @@ class FrameModel:
         self.q = case.q
         self.q_el = np.flatnonzero(self.q)
         self.symmetric = self.fol_node.size == 0 and self.q_el.size == 0
+        # the compiled path: a symmetric tangent (no follower loads) assembled straight into
+        # symmetric band storage and factorised by L·D·Lᵀ (kernels.py)
+        e = np.where(self.edofs >= 0, self.edofs, -1).max(axis=1)
+        lo = np.where(self.edofs >= 0, self.edofs, self.n).min(axis=1)
+        kl = int(np.max(np.where(e >= 0, e - lo, 0), initial=0))
+        self.sym_kl = kl if self.symmetric and band_layout(np.array([kl]), np.array([0]), self.n) is not None else None
+        if self.sym_kl is not None:
+            self._edofs_c = np.ascontiguousarray(self.edofs, dtype=np.int64)
+            self._d0_c = np.ascontiguousarray(self.d0, dtype=float)
+            self._spring_dof_c = np.ascontiguousarray(sdof, dtype=np.int64)
+            self._spring_k_c = np.ascontiguousarray(self.spring_k, dtype=float)
 
     def _positions(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
         """Storage positions of K entries (rows, cols) that are in the pattern."""
@@ -148,6 +159,8 @@ class FrameModel:
 
     def assemble(self, u: np.ndarray, lam: float):
         """r = f_int(u) − λ f_ext(u) and K = ∂r/∂u."""
+        if self.sym_kl is not None:
+            return self._assemble_compiled(u, lam)
         pe = self.element_dofs(u)
         fe, ke, (_, M1, M2) = beam(self.d0, self.L0, self.EA, self.EI, pe)
         k3 = 6.0 * self.EI / self.L0  # local rotations θ1 = (2M1 − M2)/k3, θ2 = (2M2 − M1)/k3
@@ -173,6 +186,35 @@ class FrameModel:
                 ok = (rows >= 0) & (rot >= 0)
                 np.add.at(data, self._positions(rows[ok], rot[ok]), -lam * d[ok])
         return r, self._matrix(data)
+
+    def _assemble_compiled(self, u: np.ndarray, lam: float):
+        from gsgcad.mechanics.kernels import assemble_band
+
+        r = np.zeros(self.n)
+        ab = np.zeros((self.sym_kl + 1, self.n))
+        ok = assemble_band(self._d0_c, self.L0, self.EA, self.EI, self._edofs_c, np.ascontiguousarray(u, dtype=float),
+                           self.sym_kl, self._spring_dof_c, self._spring_k_c, _FOLDED, r, ab)
+        if not ok:  # an element bent through more than a right angle (see assemble)
+            return np.full(self.n, np.nan), SymBand(np.zeros_like(ab), self.sym_kl)
+        r -= lam * self.f_dead
+        return r, SymBand(ab, self.sym_kl)
+
+    def _correct_compiled(self, arc, base, t, h, u, lam, tol, max_iter):
+        """Arc.correct's Newton loop in one compiled call (kernels.correct_band)."""
+        from gsgcad.mechanics.arclength import _FLOOR, Point
+        from gsgcad.mechanics.kernels import CONVERGED, UNTRUSTED, correct_band
+        from gsgcad.mechanics.linalg import _GROWTH, ldl_factor
+
+        status, u, lam, ab, neg, logdet, sign, it, first = correct_band(
+            self._d0_c, self.L0, self.EA, self.EI, self._edofs_c, self.sym_kl, self._spring_dof_c, self._spring_k_c,
+            _FOLDED, self.f_dead, _GROWTH, base.u, float(base.lam), t.u, float(t.lam), float(h), u, lam,
+            arc.w2, float(arc.c2), arc.tw, float(tol), int(max_iter), _FLOOR)
+        if status == UNTRUSTED:
+            return NotImplemented  # the Python loop redoes it with pivoted solves where needed
+        arc.factorizations += it
+        if status != CONVERGED:
+            return None
+        return Point(u, float(lam), ldl_factor(ab, self.sym_kl, neg, logdet, sign), self.f_dead.copy(), it, float(first))
 
     def _follower(self, u: np.ndarray):
         """Follower nodal loads R(θ)·f0 on free dofs and ∂(fx, fy)/∂θ of each load."""
@@ -225,6 +267,7 @@ class FrameModel:
             bandwidth=int(np.max(e.max(axis=1) - lo)),
             symmetric=self.symmetric,
             tol_scale=tol_scale,
+            corrector=self._correct_compiled if self.sym_kl is not None else None,
         )
 
 
@@ -290,7 +333,7 @@ def _check_mechanism(model: FrameModel) -> None:
     d[unit.dof[:, 2][unit.dof[:, 2] >= 0]] = 1.0 / Lc
     D = sp.diags(d)
     K = unit.assemble(np.zeros(unit.n), 0.0)[1]
-    K = (D @ sp.csc_matrix(K.tocsc() if isinstance(K, Band) else K) @ D).tocsc()
+    K = (D @ sp.csc_matrix(K.tocsc() if isinstance(K, (Band, SymBand)) else K) @ D).tocsc()
     try:
         piv = np.abs(splu(K).U.diagonal())
     except RuntimeError:  # exactly singular

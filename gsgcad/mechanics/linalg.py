@@ -164,6 +164,8 @@ def _band_lu(ab: np.ndarray, kl: int, inertia) -> Factor:
 
 def factor(K, symmetric: bool = True) -> Factor:
     """Factorise a tangent (dense ndarray, ``Band`` or scipy sparse), choosing the method by its type."""
+    if isinstance(K, SymBand):
+        return _factor_symband(K)
     if isinstance(K, Band):
         return _band_lu(K.ab, K.kl, lambda: _negative_pivots(K.tocsc()))
     if sp.issparse(K):
@@ -171,3 +173,50 @@ def factor(K, symmetric: bool = True) -> Factor:
     if not symmetric:
         return _factor_banded(sp.csc_matrix(K))
     return _factor_dense(np.asarray(K, dtype=float))
+
+
+class SymBand:
+    """A symmetric matrix in LAPACK's lower band storage, ``ab[i − j, j] = K[i, j]`` for
+    0 <= i − j <= kl (assembled so by ``kernels.assemble_band``); factorised by a banded
+    L·D·Lᵀ whose pivots give the inertia exactly (no second factorisation for the index)."""
+
+    def __init__(self, ab: np.ndarray, kl: int):
+        self.ab, self.kl = ab, kl
+        self.shape = (ab.shape[1], ab.shape[1])
+
+    def tocsc(self):
+        n, kl = self.shape[0], self.kl
+        k, j = np.nonzero(np.arange(kl + 1)[:, None] + np.arange(n)[None, :] < n)  # entries inside K
+        v, i = self.ab[k, j], j + k
+        off = k > 0
+        return sp.csc_matrix((np.r_[v, v[off]], (np.r_[i, j[off]], np.r_[j, i[off]])), shape=self.shape)
+
+    def toarray(self) -> np.ndarray:
+        return self.tocsc().toarray()
+
+
+_GROWTH = 1e8  # largest |L| entry of a pivot-free L·D·Lᵀ beyond which its solves are not trusted
+
+
+def _factor_symband(K: SymBand) -> Factor:
+    from gsgcad.mechanics.kernels import ldl_band
+
+    lu = K.ab.copy()
+    kl = K.kl
+    neg, logdet, sign, zero, big = ldl_band(lu, kl)
+    if zero or not np.isfinite(logdet):
+        return Factor(None, -np.inf, True, 0.0, negative=-1)
+    if big > _GROWTH:
+        # a small pivot that is not an eigenvalue's inflated L: solve with a pivoted factorisation
+        # (LAPACK), keep the inertia (Sylvester's law holds for any L·D·Lᵀ of K)
+        F = _factor_dense(K.toarray()) if K.shape[0] <= 2000 else _factor_banded(K.tocsc())
+        return Factor(F.solve, F.logdet, F.singular, sign, negative=neg if F.singular else F.negative
+                      if F._negative is not None else neg)
+    return ldl_factor(lu, kl, neg, logdet, sign)
+
+
+def ldl_factor(lu: np.ndarray, kl: int, neg: int, logdet: float, sign: float) -> Factor:
+    """A Factor from a finished banded L·D·Lᵀ (``kernels.ldl_band``'s in-place result)."""
+    from gsgcad.mechanics.kernels import ldl_solve
+
+    return Factor(lambda b: ldl_solve(lu, kl, np.ascontiguousarray(b, dtype=float)), logdet, False, sign, negative=neg)

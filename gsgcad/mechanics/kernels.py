@@ -1,0 +1,239 @@
+"""Compiled (numba) inner loops of the frame engine: element evaluation and assembly straight
+into symmetric band storage, and the banded L·D·Lᵀ factorisation with its inertia and solves.
+
+Why compiled: a 32-element arch's whole path takes a few hundred assemblies and
+factorisations of a 93-dof tangent; in numpy each costs ~0.2 ms of call overhead for
+~10 µs of arithmetic. Here each is one call of a few µs, linear in the element count.
+``cache=True`` keeps the machine code on disk beside this file, so only a fresh install's
+first run pays the compile (~2 s, once).
+
+Symmetric band storage (LAPACK's lower form): ``ab[i − j, j] = K[i, j]`` for
+0 <= i − j <= kl. The factorisation works in place: ``ab[0, j] = d_j``,
+``ab[i − j, j] = L[i, j]`` (unit lower triangular L, K = L·D·Lᵀ, no pivoting). By
+Sylvester's law of inertia the number of negative d_j is the number of negative eigenvalues
+of K, which is what critical-point detection needs. Without pivoting a tiny pivot that is
+not an eigenvalue's can inflate L; the factorisation reports its largest |L| entry so the
+caller can fall back to a pivoted factorisation (it never happened on the test cases).
+
+Units: those of the case (forces, lengths; rotations in rad).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+_TWO_PI = 2.0 * math.pi
+
+
+@njit(cache=True)
+def assemble_band(d0, L0, EA, EI, edofs, u, kl, spring_dof, spring_k, folded, r, ab):
+    """Internal forces (plus springs) into r (n,) and the symmetric tangent into the lower
+    band ab (kl + 1, n); both must be zero on entry. Same element as
+    ``corotational.beam`` (see there for the formulas). Returns False, leaving r and ab
+    partly filled, if some element's local rotation exceeds `folded` rad (outside the
+    beam theory): the caller reports no equilibrium there."""
+    m = L0.shape[0]
+    fe = np.empty(6)
+    rv = np.empty(6)
+    zv = np.empty(6)
+    pe = np.empty(6)
+    for e in range(m):
+        for i in range(6):
+            g = edofs[e, i]
+            pe[i] = u[g] if g >= 0 else 0.0
+        du = pe[3] - pe[0]
+        dw = pe[4] - pe[1]
+        dx0, dy0 = d0[e, 0], d0[e, 1]
+        dX = dx0 + du
+        dY = dy0 + dw
+        L = math.hypot(dX, dY)
+        l0 = L0[e]
+        ul = (2.0 * (dx0 * du + dy0 * dw) + du * du + dw * dw) / (L + l0)
+        c = dX / L
+        s = dY / L
+        alpha = math.atan2(dx0 * dY - dy0 * dX, dx0 * dX + dy0 * dY)
+        mean = 0.5 * (pe[2] + pe[5])
+        # the chord rotation nearest the mean nodal rotation: elements may turn past ±180°
+        alpha += _TWO_PI * float(round((mean - alpha) / _TWO_PI))
+        t1 = pe[2] - alpha
+        t2 = pe[5] - alpha
+        ea = EA[e] / l0
+        N = ea * ul
+        k = 2.0 * EI[e] / l0
+        M1 = k * (2.0 * t1 + t2)
+        M2 = k * (t1 + 2.0 * t2)
+        k3 = 3.0 * k  # = 6 EI / L0: local rotations θ1 = (2M1 − M2)/k3, θ2 = (2M2 − M1)/k3
+        if abs(2.0 * M1 - M2) > folded * k3 or abs(2.0 * M2 - M1) > folded * k3:
+            return False
+        zl = (M1 + M2) / L
+        fe[0] = -N * c - zl * s
+        fe[1] = -N * s + zl * c
+        fe[2] = M1
+        fe[3] = N * c + zl * s
+        fe[4] = N * s - zl * c
+        fe[5] = M2
+        rv[0], rv[1], rv[2], rv[3], rv[4], rv[5] = -c, -s, 0.0, c, s, 0.0
+        zv[0], zv[1], zv[2], zv[3], zv[4], zv[5] = s, -c, 0.0, -s, c, 0.0
+        b = 6.0 * k / (L * L) + N / L
+        gm = (M1 + M2) / (L * L)
+        kb = 3.0 * k / L
+        for i in range(6):
+            gi = edofs[e, i]
+            if gi < 0:
+                continue
+            r[gi] += fe[i]
+            ei = 1.0 if (i == 2 or i == 5) else 0.0
+            for j in range(6):
+                gj = edofs[e, j]
+                if gj < 0 or gj > gi:
+                    continue
+                ej = 1.0 if (j == 2 or j == 5) else 0.0
+                # K = EA/L0 r⊗r + (6k/L² + N/L) z⊗z + (M1+M2)/L² (r⊗z + z⊗r)
+                #     − 3k/L (e36⊗z + z⊗e36) + k C,  C = 2(e3e3 + e6e6) + e3e6 + e6e3
+                kij = (ea * rv[i] * rv[j] + b * zv[i] * zv[j] + gm * (rv[i] * zv[j] + zv[i] * rv[j])
+                       - kb * (ei * zv[j] + zv[i] * ej))
+                if ei > 0.0 and ej > 0.0:
+                    kij += 2.0 * k if i == j else k
+                ab[gi - gj, gj] += kij
+    for a in range(spring_dof.shape[0]):
+        d = spring_dof[a]
+        if d >= 0:
+            r[d] += spring_k[a] * u[d]
+            ab[0, d] += spring_k[a]
+    return True
+
+
+@njit(cache=True)
+def ldl_band(ab, kl):
+    """In-place L·D·Lᵀ of the symmetric band ab (lower form, see the module docstring).
+    Returns (negative pivots, log|det|, sign of det, an exactly zero pivot met,
+    largest |L| entry)."""
+    n = ab.shape[1]
+    neg = 0
+    logdet = 0.0
+    sign = 1.0
+    zero = False
+    big = 0.0
+    w = np.empty(kl + 1)  # w[j − k] = L[j, k] d_k for the k in row j's band
+    for j in range(n):
+        lo = max(0, j - kl)
+        dj = ab[0, j]
+        for k in range(lo, j):
+            ljk = ab[j - k, k]
+            w[j - k] = ljk * ab[0, k]
+            dj -= ljk * w[j - k]
+        ab[0, j] = dj
+        if dj == 0.0:
+            zero = True
+            continue
+        if dj < 0.0:
+            neg += 1
+            sign = -sign
+        logdet += math.log(abs(dj))
+        # column j of L: L[i, j] = (K[i, j] − Σ_k L[i, k] d_k L[j, k]) / d_j, i = j+1 .. j+kl
+        for i in range(j + 1, min(n, j + kl + 1)):
+            v = ab[i - j, j]
+            for k in range(max(lo, i - kl), j):
+                v -= ab[i - k, k] * w[j - k]
+            v /= dj
+            ab[i - j, j] = v
+            if abs(v) > big:
+                big = abs(v)
+    if zero:
+        logdet = -np.inf
+    return neg, logdet, sign, zero, big
+
+
+@njit(cache=True)
+def ldl_solve(ab, kl, b):
+    """x = K⁻¹ b from ``ldl_band``'s factors; b is (n,) or (n, m), left unchanged."""
+    x = b.copy()
+    n = ab.shape[1]
+    x2 = x.reshape(n, -1)
+    m = x2.shape[1]
+    for j in range(n):
+        for i in range(j + 1, min(n, j + kl + 1)):
+            l = ab[i - j, j]  # noqa: E741
+            for c in range(m):
+                x2[i, c] -= l * x2[j, c]
+    for j in range(n):
+        dj = ab[0, j]
+        for c in range(m):
+            x2[j, c] /= dj
+    for j in range(n - 1, -1, -1):
+        for i in range(j + 1, min(n, j + kl + 1)):
+            l = ab[i - j, j]  # noqa: E741
+            for c in range(m):
+                x2[j, c] -= l * x2[i, c]
+    return x
+
+
+CONVERGED, FAILED, UNTRUSTED = 0, 1, 2
+
+
+@njit(cache=True)
+def correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead, growth,
+                 base_u, base_lam, tu, tlam, h, u0, lam0, w2, c2, tw, tol, max_iter, floor):
+    """``arclength.Arc.correct`` for a frame with dead loads only, every Newton iteration
+    (assembly, L·D·Lᵀ, the two bordered solves) compiled: the equilibrium on the hyperplane
+    ⟨t, x − base⟩ = h from the guess (u0, lam0). Same iteration and the same acceptance
+    rules as the Python corrector (see there). Returns (status, u, λ, factor ab, negative
+    pivots, log|det|, sign det, iterations, first correction); status UNTRUSTED: a pivot-free
+    factor with a large |L| was met, the caller redoes the step with pivoted solves."""
+    n = base_u.shape[0]
+    u = u0.copy()
+    lam = lam0
+    wt = w2 * tu
+    ctl = c2 * tlam
+    sc = math.sqrt(c2)
+    prev = np.inf
+    first = np.inf
+    r = np.empty(n)
+    ab = np.empty((kl + 1, n))
+    rhs = np.empty((n, 2))
+    for it in range(1, max_iter + 1):
+        r[:] = 0.0
+        ab[:] = 0.0
+        if not assemble_band(d0, L0, EA, EI, edofs, u, kl, spring_dof, spring_k, folded, r, ab):
+            return FAILED, u, lam, ab, -1, -np.inf, 0.0, it, first
+        for i in range(n):
+            r[i] -= lam * f_dead[i]
+            if not math.isfinite(r[i]):
+                return FAILED, u, lam, ab, -1, -np.inf, 0.0, it, first
+        neg, logdet, sign, zero, big = ldl_band(ab, kl)
+        if zero:
+            return FAILED, u, lam, ab, -1, -np.inf, 0.0, it, first
+        if big > growth:
+            return UNTRUSTED, u, lam, ab, neg, logdet, sign, it, first
+        for i in range(n):
+            rhs[i, 0] = -r[i]
+            rhs[i, 1] = f_dead[i]
+        x = ldl_solve(ab, kl, rhs)
+        g = ctl * (lam - base_lam) - h
+        wa = 0.0
+        wb = 0.0
+        for i in range(n):
+            g += wt[i] * (u[i] - base_u[i])
+            wa += wt[i] * x[i, 0]
+            wb += wt[i] * x[i, 1]
+        dlam = -(g + wa) / (wb + ctl)
+        err = sc * abs(dlam)
+        for i in range(n):
+            du = x[i, 0] + dlam * x[i, 1]
+            u[i] += du
+            e = abs(tw[i] * du)
+            err = e if not e <= err else err  # NaN propagates, as np.max would
+        lam += dlam
+        if not math.isfinite(err):
+            return FAILED, u, lam, ab, -1, -np.inf, 0.0, it, first
+        if it == 1:
+            first = err
+        if err <= tol or (err <= floor * tol and err > 0.25 * prev):
+            return CONVERGED, u, lam, ab, neg, logdet, sign, it, first
+        if it > 2 and err > prev:
+            return FAILED, u, lam, ab, -1, -np.inf, 0.0, it, first
+        prev = err
+    return FAILED, u, lam, ab, -1, -np.inf, 0.0, max_iter, first
