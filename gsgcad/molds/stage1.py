@@ -11,7 +11,7 @@ every joint fills from below. Air leaves through a vent at the dome's apex (thro
 two on the rim wall's top (through the plate): the cavity's high points. The ring is trimmed off
 with the sprue. Keys: the outer halves bulge up into the plate, the base bulges up into the outer
 halves, outer_a bulges into outer_b; clamping: four vertical bolts through the stack and two
-across the split.
+across the split (the keys and bolts across the split only where the outer ring is tall enough).
 
 Where a joint is thicker than the rim wall it reaches in under the dome, and its top face and the
 dome's underside leave a wedge-shaped crevice open towards the axis: mold material in it could
@@ -107,8 +107,12 @@ def stage1(spec: GripperSpec) -> Stage:
                         seg)
     base_zone = revolve(np.vstack([[[0.0, z_bot - 1], [far, z_bot - 1], [far, z_pb], [D2, z_pb],
                                     [D2, zwb + up / 2], [rm, zwb + up / 2], [rm, 0.0]], mid[::-1]]), seg)
+    # bolts and keys across the split need the outer ring's height: a bolt hole with half a wall
+    # above and below it. A lower ring (a shallow chamber on short joints) would be cut in pieces
+    # by them; its halves are then held by the plate's and the base's keys and the vertical bolts.
+    across = z_p - z_pb >= BOLT_HOLE + mold.wall
     cross = [cylinder(BOLT_HOLE / 2, -far, far, 24).rotate([90, 0, 0]).translate([x, 0, zm])
-             for x in (-lay.bolts, lay.bolts)]
+             for x in (-lay.bolts, lay.bolts) if across]
     envelope, through = block(lay, z_bot, z_top), bolt_holes(lay, z_bot, z_top) + union(cross)
     body = envelope - cast - union(c.solid(+1) for c in (runner, *vents)) - through
     outer = body - core_zone - base_zone
@@ -124,7 +128,7 @@ def stage1(spec: GripperSpec) -> Stage:
     for az, (key, sock) in zip(KEY_AZIMUTHS, keys_on_plane(spec, lay, z_pb)):
         add["base"].append(key)
         sub[1 if az < 180 else -1].append(sock)
-    for x in (-lay.keys, lay.keys):
+    for x in (-lay.keys, lay.keys) if across else ():
         key, sock = key_pair(spec, (x, 0.0, zm), (0, -1, 0))
         add[+1].append(key)
         sub[-1].append(sock)

@@ -87,7 +87,15 @@ def _core_zone(spec: GripperSpec, m, z_low: float) -> Manifold:
     x_b = D2 - min(f.root_thickness, spec.joint.thickness) / 2
     top = spec.palm.chamber_height
     line = np.column_stack([c.r[below], c.z[below]])[::-1]  # tip to root
-    outline = np.vstack([[[-1.0, top], [-1.0, line[0, 1]]], line, [[x_dip, zjb - dip], [x_b, zjb - dip], [x_b, top]]])
+    # The tip's end face passes through the centre-line's end, and so do its neighbours' (their
+    # end faces leave a notch under the tips, open downwards, with its apex there): a core ending
+    # on the centre-line would touch the shell in that notch along a line. Its bottom runs
+    # tip_thickness / 4 higher instead, inside the tips' silicone (they reach tip_thickness /
+    # (2 sin curl) above the apex).
+    z_end = line[0, 1] + f.tip_thickness / 4
+    x_end = float(np.interp(z_end, line[:, 1], line[:, 0]))
+    line = np.vstack([[[x_end, z_end]], line[line[:, 1] > z_end]])
+    outline = np.vstack([[[-1.0, top], [-1.0, z_end]], line, [[x_dip, zjb - dip], [x_b, zjb - dip], [x_b, top]]])
     strips = sector_strips(spec, outline, f.width + 2 * SIDE, SIDE)
     # under the dome and, below the rim wall's bottom, out to the palm's cylinder: the strips'
     # corners reach past the rim wall's mid-radius there
