@@ -31,3 +31,13 @@ MATERIALS: dict[str, Material] = {
 
 def material(name: str) -> Material:
     return MATERIALS[name]
+
+
+# Yeoh fits of the silicones that have one (DESIGN.md §7), C10, C20, C30 in MPa.
+YEOH_FITS: dict[str, tuple[float, float, float]] = {"dragon_skin_30": (0.1536, 0.0016, 0.0)}
+
+
+def yeoh_constants(m: Material) -> tuple[float, float, float]:
+    """The silicone's Yeoh fit, or the neo-Hookean law of its small-strain modulus
+    (C10 = mu/2, mu = E / (2(1 + nu))), MPa."""
+    return YEOH_FITS.get(m.name, (m.E / (4 * (1 + m.nu)), 0.0, 0.0))

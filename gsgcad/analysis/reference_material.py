@@ -13,10 +13,7 @@ import numpy as np
 from felupe import NeoHooke
 from felupe.math import det, dya
 
-from gsgcad.materials import Material
-
-# Dragon Skin 30 Yeoh fit (DESIGN.md §7, SOROTOKI data), MPa.
-YEOH_FITS: dict[str, tuple[float, float, float]] = {"dragon_skin_30": (0.1536, 0.0016, 0.0)}
+from gsgcad.materials import Material, yeoh_constants
 
 
 @dataclass(frozen=True)
@@ -43,7 +40,7 @@ def hyperelastic(material: Material) -> Hyperelastic:
     """The material's Yeoh fit, or for a silicone without one the neo-Hookean law of its small-strain
     modulus (C10 = μ/2, μ = E / (2(1 + ν))); the bulk modulus from its ν: K = 2μ(1 + ν) / (3(1 − 2ν))."""
     nu = material.nu
-    C10, C20, C30 = YEOH_FITS.get(material.name, (material.E / (4 * (1 + nu)), 0.0, 0.0))
+    C10, C20, C30 = yeoh_constants(material)
     mu = 2 * C10
     return Hyperelastic(C10, C20, C30, 2 * mu * (1 + nu) / (3 * (1 - 2 * nu)))
 

@@ -72,6 +72,7 @@ class Mesh:
     t: np.ndarray  # element thickness (mm), shape (ne,)
     E: float  # Young's modulus (MPa)
     nu: float
+    yeoh: tuple[float, float, float] | None = None  # incompressible Yeoh membrane C10, C20, C30 (MPa)
 
     @property
     def length(self) -> np.ndarray:
@@ -87,11 +88,13 @@ class Mesh:
         return 0.5 * (self.r0[:-1] + self.r0[1:])
 
     def material(self) -> np.ndarray:
-        """Constitutive matrix per element, (ne, 8, 8), on the strain order of `strains`."""
+        """Small-strain constitutive matrix per element, (ne, 8, 8), on the strain order of `strains`.
+        With a Yeoh law, its small-strain limit (incompressible plane stress, mu = 2 C10)."""
         ne = self.t.size
-        iso = np.array([[1.0, self.nu, 0.0], [self.nu, 1.0, 0.0], [0.0, 0.0, 0.5 * (1.0 - self.nu)]])
-        a = self.E * self.t / (1.0 - self.nu**2)
-        dmat = self.E * self.t**3 / (12.0 * (1.0 - self.nu**2))
+        E, nu = (6.0 * self.yeoh[0], 0.5) if self.yeoh else (self.E, self.nu)
+        iso = np.array([[1.0, nu, 0.0], [nu, 1.0, 0.0], [0.0, 0.0, 0.5 * (1.0 - nu)]])
+        a = E * self.t / (1.0 - nu**2)
+        dmat = E * self.t**3 / (12.0 * (1.0 - nu**2))
         g = KIRCHHOFF * dmat / self.length**2
         c = np.zeros((ne, 8, 8))
         c[:, 0:3, 0:3] = a[:, None, None] * iso
@@ -99,6 +102,37 @@ class Mesh:
         c[:, 6, 6] = g
         c[:, 7, 7] = g
         return c
+
+    def stress(self, e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Stress resultants (ne, 8) and their tangent (ne, 8, 8) at strains e (ne, 8).
+
+        Linear (Saint Venant-Kirchhoff) unless `yeoh` is set. Then the membrane is an
+        incompressible Yeoh sheet in plane stress: silicone domes that evert pass through hoop
+        strains of 10-25 %, where Saint Venant-Kirchhoff softens in compression and a rubber
+        stiffens. With C = I + 2E, det C = D and thickness stretch 1/sqrt(D),
+        I1 = tr C + 1/D and the energy per reference area is t0 W(I1 - 3); bending stays linear
+        at the small-strain modulus (bending strains are t/R, small)."""
+        cmat = self.material()
+        sig = np.matmul(cmat, e[:, :, None])[:, :, 0]
+        if not self.yeoh:
+            return sig, cmat
+        c10, c20, c30 = self.yeoh
+        c11, c22, g = 1.0 + 2.0 * e[:, 0], 1.0 + 2.0 * e[:, 1], e[:, 2]
+        d = c11 * c22 - g * g
+        x = c11 + c22 + 1.0 / d - 3.0
+        w1 = c10 + 2.0 * c20 * x + 3.0 * c30 * x * x
+        w2 = 2.0 * c20 + 6.0 * c30 * x
+        dd = np.stack([2.0 * c22, 2.0 * c11, -2.0 * g], 1)  # dD/de on (e_s, e_th, gamma)
+        di = np.array([2.0, 2.0, 0.0]) - dd / d[:, None] ** 2  # dI1/de
+        ddd = np.array([[0.0, 4.0, 0.0], [4.0, 0.0, 0.0], [0.0, 0.0, -2.0]])
+        dii = 2.0 * dd[:, :, None] * dd[:, None, :] / d[:, None, None] ** 3 - ddd / d[:, None, None] ** 2
+        t0 = self.t[:, None]
+        sig = sig.copy()
+        cmat = cmat.copy()
+        sig[:, 0:3] = t0 * w1[:, None] * di
+        cmat[:, 0:3, 0:3] = t0[:, :, None] * (w2[:, None, None] * di[:, :, None] * di[:, None, :]
+                                               + w1[:, None, None] * dii)
+        return sig, cmat
 
 
 @dataclass(frozen=True)
@@ -230,14 +264,14 @@ def energy_terms(mesh: Mesh, state: np.ndarray, n: int):
     Returns f (ne, nd) and k (ne, nd, nd): the theta- and s-integrated first and
     second variations of the strain energy (N, N/mm) on the element amplitudes.
     """
-    cmat = mesh.material()
     area = mesh.rmid * mesh.length  # reference area per radian of theta
     ne, nd = mesh.t.size, element_dofs(n).size
     f = np.zeros((ne, nd))
     k = np.zeros((ne, nd, nd))
     for c, s, w in samples(n):
         e, g, h = strains(mesh, state, n, c, s)
-        sig = np.matmul(cmat, e[:, :, None])  # (ne, 8, 1)
+        sig, cmat = mesh.stress(e)
+        sig = sig[:, :, None]  # (ne, 8, 1)
         f += w * area[:, None] * _tmul(g, sig)[:, :, 0]
         geo = _tmul(sig, h.reshape(ne, 8, nd * nd)).reshape(ne, nd, nd)
         k += w * area[:, None, None] * (_tmul(g, np.matmul(cmat, g)) + geo)

@@ -30,7 +30,7 @@ EDGES = {  # held axisymmetric dofs (0 = r, 1 = z, 2 = rot) per edge condition
 SPRINGS = {"radial": 0, "axial": 1, "rot": 2}
 DOF_NAMES = {"r": 0, "z": 1, "rot": 2}
 _KEYS = {"meridian", "thickness", "E", "nu", "edges", "springs", "loads", "control",
-         "harmonics", "subdivide", "record", "solver"}
+         "harmonics", "subdivide", "record", "solver", "yeoh"}
 
 
 def _num(value, field: str, *, positive: bool = False) -> float:
@@ -277,6 +277,17 @@ def _waves(case: dict) -> range | None:
     return range(lo, hi + 1)
 
 
+def _yeoh(case: dict) -> tuple[float, float, float] | None:
+    """Optional incompressible Yeoh membrane law [C10, C20, C30] (MPa), C10 > 0."""
+    if "yeoh" not in case:
+        return None
+    c = case["yeoh"]
+    if not isinstance(c, list) or len(c) != 3:
+        raise InputError(f"yeoh: expected [C10, C20, C30] in MPa, got {c!r}")
+    out = (_num(c[0], "yeoh[0]", positive=True), _num(c[1], "yeoh[1]"), _num(c[2], "yeoh[2]"))
+    return out
+
+
 def build(case: dict) -> tuple[ShellModel, float]:
     """Validate a case and build its model; returns (model, control max_abs)."""
     if not isinstance(case, dict):
@@ -312,7 +323,7 @@ def build(case: dict) -> tuple[ShellModel, float]:
     free = np.setdiff1d(np.arange(3 * nn), held)
     where = (ends[0], nseg, k, nn, free)
     ctl, max_abs = _control(case, *where)
-    mesh = Mesh(r, z, te, E, nu)
+    mesh = Mesh(r, z, te, E, nu, _yeoh(case))
     model = ShellModel(mesh, ends, springs, free, dead_full.ravel(), np.repeat(pres, k), ctl,
                        _waves(case), _record(case, *where), solver_options(case))
     return model, max_abs

@@ -252,7 +252,7 @@ _JSON = st.recursive(st.none() | st.booleans() | st.integers(-3, 99) | st.floats
 
 @settings(max_examples=100, deadline=None, derandomize=True, database=None)
 @given(field=st.sampled_from(["meridian", "thickness", "E", "nu", "edges", "springs", "loads", "control",
-                              "harmonics", "subdivide", "record", "solver"]), value=_JSON)
+                              "harmonics", "subdivide", "record", "solver", "yeoh"]), value=_JSON)
 def test_any_malformed_field_is_an_input_error_or_a_valid_model(field, value):
     case = {**cap_case(0.3, 20.0, 8, 0.3, loads={"apex": -1.0}, max_abs=1.0), field: value}
     try:
