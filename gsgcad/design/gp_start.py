@@ -17,8 +17,8 @@ from scipy.stats import qmc
 
 from gsgcad.design.arch_casadi import layout
 from gsgcad.design.run import Run, apply, spec_value
-from gsgcad.design.sand import FORCE_LIKE, needed
-from gsgcad.design.warm import guess_metrics, point_guesses, pressure_guesses
+from gsgcad.design.sand import grasped, needed, scales_with_modulus
+from gsgcad.design.warm import guess_metrics, warm_start
 from gsgcad.errors import AnalysisError, InputError
 
 SEED = 0          # the sample is deterministic
@@ -31,18 +31,13 @@ def sample(run: Run, count: int) -> tuple[np.ndarray, list[dict]]:
     lo = np.array([run.variables[n][0] for n in names])
     hi = np.array([run.variables[n][1] for n in names])
     pts = qmc.scale(qmc.LatinHypercube(len(names), seed=SEED).random(count), lo, hi)
-    paths = needed(run)
-    control = layout(run.base, ELEMENTS).control  # the apex's dof: the same in every design
+    paths, objects = needed(run), grasped(run)
+    lay = layout(run.base, ELEMENTS)  # its dof numbering is the same in every design
     out = []
     for p in pts:
         try:
             spec = apply(run.base, dict(zip(names, map(float, p))), "sample")
-            g = {}
-            if "point" in paths:
-                g["point"] = point_guesses(spec, ELEMENTS)
-            if "pressure" in paths:
-                g["pressure"] = pressure_guesses(spec, ELEMENTS)
-            out.append(guess_metrics(g, control))
+            out.append(guess_metrics(warm_start(spec, lay, paths, objects), lay))
         except (InputError, AnalysisError):
             out.append({})
     return pts, out
@@ -78,7 +73,7 @@ def gp_start(run: Run, count: int | None = None) -> dict:
     cons = [x >= lo, x <= hi]
     e_rel = run.model.robust.get("E_rel", 0.0)
     for m, b in run.targets.items():
-        f_lo, f_hi = ((1 - e_rel), (1 + e_rel)) if m in FORCE_LIKE else (1.0, 1.0)
+        f_lo, f_hi = ((1 - e_rel), (1 + e_rel)) if scales_with_modulus(m) else (1.0, 1.0)
         if b.min is not None:
             cons.append(b.min / (f_lo * mono[m]) <= 1)
         if b.max is not None:

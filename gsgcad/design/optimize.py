@@ -18,17 +18,21 @@
 
 from __future__ import annotations
 
+import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from gsgcad.analysis.grasp import grasp
 from gsgcad.analysis.palm import LevelRun, analyze_palm
+from gsgcad.analysis.palm_drive import finger_drive
 from gsgcad.design.arch_casadi import layout
 from gsgcad.design.gp_start import gp_start
 from gsgcad.design.run import Run, apply, spec_value
-from gsgcad.design.sand import FORCE_LIKE, Sand, SolveResult, corners, needed, swapped
-from gsgcad.design.warm import Guess, guess_metrics, point_guesses, pressure_guesses
+from gsgcad.design.grasp_model import HOLD_METRICS, fit, split
+from gsgcad.design.sand import FORCE_LIKE, OPEN_BIAS, Sand, SolveResult, corners, grasped, needed, swapped
+from gsgcad.design.warm import Guess, finger_drive as model_finger_drive, guess_metrics, warm_start
 from gsgcad.errors import AnalysisError, InputError
 from gsgcad.spec import GripperSpec
 
@@ -70,22 +74,35 @@ class Outcome:
     gp: dict | None = None
 
 
-def _guesses(run: Run, spec: GripperSpec, elements: int) -> dict[str, dict[str, Guess]]:
-    paths = needed(run)
+def _guesses(run: Run, spec: GripperSpec, lay) -> dict:
+    """The warm start at a design: the run's critical points and its objects' grasps."""
+    return warm_start(spec, lay, needed(run), grasped(run))
+
+
+def _objects(run: Run, spec: GripperSpec, r: LevelRun, e_factor: float) -> dict[str, float]:
+    """The grasped objects' metrics of a verified palm run, by the analysis's own grasp (`gsgcad
+    analyze`): its finger drive from the traced path, its closure, its SOCP. e_factor scales the
+    drive's elastic terms (rim stiffness, opening force): the modulus spread, exact here."""
+    objs = grasped(run)
+    m = r.metrics
+    if not objs:
+        return {}
+    if not m["bistable"] or not m.get("finger_opening_deg"):
+        # as `gsgcad analyze`: a palm that does not stay open grasps nothing
+        return {f"{metric}.{o}": 0.0 for o in objs for metric in HOLD_METRICS}
+    drive = finger_drive(spec, r, math.radians(m["finger_opening_deg"]))
+    drive = replace(drive, rim_stiffness=drive.rim_stiffness * e_factor, escape_force=drive.escape_force * e_factor)
     out = {}
-    if "point" in paths:
-        out["point"] = point_guesses(spec, elements)
-        missing = paths["point"] - {"opening"} - set(out["point"])
-        if missing:
-            raise AnalysisError(f"start design: the palm-centre path has no {sorted(missing)[0]} point")
-    if "pressure" in paths:
-        out["pressure"] = pressure_guesses(spec, elements)
+    for o in objs:
+        g = grasp(spec, next(obj for obj in spec.scene.objects if obj.name == o), drive)
+        out[f"holding_force_N.{o}"], out[f"safety_factor.{o}"] = g.holding_force_N, g.safety_factor
     return out
 
 
 def verify(run: Run, spec: GripperSpec, values: dict[str, float]) -> Verified:
     """Full-path analysis of the design and of every corner of its robust box (E_rel applied by
-    scaling the force-like metrics: exact for this linear-elastic model)."""
+    scaling the force-like metrics, and the grasp's elastic drive terms: exact for this
+    linear-elastic model), and the analysis's grasp of every object a target names."""
     tol = run.model.solver.verify_tolerance
     pressure = "pressure" in needed(run)
     runs, models, worst, err = [], [], {}, 0.0
@@ -97,15 +114,20 @@ def verify(run: Run, spec: GripperSpec, values: dict[str, float]) -> Verified:
         runs.append(r)
         models.append(model)
         err = max(err, model["discretisation_rel_error"] or 0.0)
+        metrics = dict(r.metrics) | _objects(run, s, r, 1.0)
+        spread = {side: _objects(run, s, r, f) for side, f in (("min", 1 - e_rel), ("max", 1 + e_rel))} \
+            if e_rel and grasped(run) else {}
         if nominal is None:
-            nominal = dict(r.metrics)
+            nominal = metrics
         for name, b in run.targets.items():
             for side, bound in (("min", b.min), ("max", b.max)):
                 if bound is None:
                     continue
-                v = r.metrics.get(name)
+                v = metrics.get(name)
                 if v is not None and name in FORCE_LIKE:
                     v *= (1 - e_rel) if side == "min" else (1 + e_rel)
+                elif split(name)[0] in HOLD_METRICS and spread:
+                    v = spread[side][name]
                 key = (name, side)
                 if v is None:
                     worst[key] = None
@@ -183,9 +205,15 @@ def optimize(run: Run) -> Outcome:
             return Outcome(run, spec, baseline, opt, x_start, values, rounds, time.perf_counter() - t0, gp)
         if res is None or any(v > 1e-6 for v in res.violations.values()):
             break  # the arch model itself cannot meet them (or no step helped): a bias will not help
+        # a grasp's model value at the optimum is its trace's (the solve's closure was the step's start)
+        model = res.metrics | guess_metrics(guesses, lay)
         for name in run.targets:
-            if name in res.metrics and opt.metrics.get(name) is not None:
-                bias[name] = opt.metrics[name] - res.metrics[name]
+            if name in model and opt.metrics.get(name) is not None:
+                if split(name)[0] in HOLD_METRICS and opt.metrics[name] == 0.0 < model[name]:
+                    continue  # refused there (the opening bias below moves it), not a smooth offset
+                bias[name] = opt.metrics[name] - model[name]
+        if grasped(run) and opt.metrics.get("finger_opening_deg") and "finger_opening_deg" in model:
+            bias[OPEN_BIAS] = math.radians(opt.metrics["finger_opening_deg"] - model["finger_opening_deg"])
     raise AnalysisError(f"{run.source}: targets cannot be met: " + "; ".join(missed))
 
 
@@ -201,8 +229,9 @@ def _local(run, lay, guesses, first, x, bias, rnd, rounds, cache, robust=True):
     radius = TRUST
     sand = _sand(run, lay, guesses, robust, cache)
     at_corners = _corner_guesses(run, sand, x, lay)
+    guesses, at_corners = _fitted(run, sand, guesses, x, lay), _fitted_corners(run, sand, at_corners, x, lay)
     best = np.inf if at_corners is None else sand.merit(
-        [guess_metrics(guesses, lay.control)] + [guess_metrics(at_corners[c], lay.control) for c in sorted(at_corners)],
+        [guess_metrics(guesses, lay)] + [guess_metrics(at_corners[c], lay) for c in sorted(at_corners)],
         x, bias)
     accepted = None
     for _ in range(MAX_STEPS):
@@ -220,8 +249,14 @@ def _local(run, lay, guesses, first, x, bias, rnd, rounds, cache, robust=True):
         corner_trial = _corner_guesses(run, sand, xn, lay, res.corner_metrics)
         if trial is None or corner_trial is None:
             m = np.inf  # the solve followed points that the paths at its designs do not have
+        elif grasped(run):
+            # a grasp's value in the solve had the closure of the step's start: the step is judged
+            # with its own designs closed on again (grasp_model: the real contacts and SOCP)
+            closed = [trial] + [corner_trial[c] for c in sorted(corner_trial)]
+            m = sand.merit([cm | _grasp_part(g, lay) for cm, g in zip(res.corner_metrics, closed)], xn, bias)
         if m <= best + MERIT_SLACK * max(abs(best), 1.0):
-            x, guesses, at_corners, best, accepted = xn, trial, corner_trial, min(m, best), res
+            x, best, accepted = xn, min(m, best), res
+            guesses, at_corners = _fitted(run, sand, trial, x, lay), _fitted_corners(run, sand, corner_trial, x, lay)
             first = {p: k for p, k in sw.items()}  # a swap holds the other candidate first from here
             if res.step < STEP_INSIDE * radius and not sw:
                 break
@@ -254,15 +289,40 @@ def _corner_guesses(run, sand, x, lay, metrics=None) -> dict | None:
     return out
 
 
+def _fitted(run: Run, sand: Sand, guesses: dict | None, x: np.ndarray, lay, off: dict | None = None) -> dict | None:
+    """The warm start at design x (+ off, a robust corner's offsets) with each grasp's closure
+    fitted over the design variables (`grasp_model.fit`): the next solve's linear closure model."""
+    if guesses is None or not guesses.get("grasp"):
+        return guesses
+    xc = np.array([x[i] + (off or {}).get(p, 0.0) for i, p in enumerate(sand.names)])
+    drive = model_finger_drive(apply(run.base, dict(zip(sand.names, map(float, xc))), "fit"), guesses["point"], lay)
+    spec_at = lambda values: apply(run.base, values, "fit")  # noqa: E731
+    return guesses | {"grasp": {o: fit(spec_at, sand.names, xc, sand.lo, sand.hi, o, g, drive)
+                                for o, g in guesses["grasp"].items()}}
+
+
+def _fitted_corners(run: Run, sand: Sand, at_corners: dict | None, x: np.ndarray, lay) -> dict | None:
+    if at_corners is None:
+        return None
+    return {ci: _fitted(run, sand, g, x, lay, sand.corners[ci]) for ci, g in at_corners.items()}
+
+
+def _grasp_part(guesses: dict, lay) -> dict[str, float]:
+    """The scene-object metrics (`metric.object`) of a warm start's grasps."""
+    return {k: v for k, v in guess_metrics(guesses, lay).items() if "." in k}
+
+
 def _trial(run: Run, values: dict, metrics: dict | None, lay) -> dict | None:
     """The paths traced at a design, if they have the points the run needs and, given the solve's
     `metrics` there, give them (to TRACE_AGREE: the same points of the same model); else None."""
     try:
-        trial = _guesses(run, apply(run.base, values, "step"), lay.elements)
+        trial = _guesses(run, apply(run.base, values, "step"), lay)
     except (InputError, AnalysisError):
         return None  # the step left the bistable (or valid) designs
-    traced = guess_metrics(trial, lay.control)
+    traced = guess_metrics(trial, lay)
     for k, v in (metrics or {}).items():
+        if "." in k:
+            continue  # a grasp: the solve's closure was frozen, the trial's is this design's own
         if k not in traced or abs(traced[k] - v) > TRACE_AGREE * max(abs(v), 1e-12):
             return None
     return trial

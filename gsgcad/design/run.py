@@ -28,11 +28,21 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from gsgcad.errors import InputError
 from gsgcad.spec import GripperSpec, _rule, load_spec, parse_yaml, read_text, spec_from_dict, spec_to_dict, validate_mapping
 
-# metrics a palm analysis reports (DESIGN.md §2); those the optimiser's casadi model can express
+# metrics a palm analysis reports (DESIGN.md §2) and a scene object's; every one is a target the
+# optimiser's casadi model expresses except those below, each with why it cannot be (one line, exit 2)
 PALM_METRICS = ("opening_force_N", "trigger_force_N", "bistable", "bistability_margin", "energy_barrier_mJ",
                 "open_stroke_mm", "opening_pressure_kPa", "closing_pressure_kPa", "finger_opening_deg")
-OBJECT_METRICS = ("holding_force_N", "safety_factor")
-OPTIMISABLE = ("opening_force_N", "trigger_force_N", "bistability_margin", "open_stroke_mm", "opening_pressure_kPa")
+OBJECT_METRICS = ("holding_force_N", "safety_factor", "grasp_mode")
+NOT_TARGETS = {
+    "bistable": "a yes/no verdict, not a number to bound: bistability_margin {min: > 0} asks for a bistable design",
+    "grasp_mode": "a category (pinch, envelop, cage), not a number to bound",
+    "energy_barrier_mJ": ("an area under the palm-centre path (from the unstable equilibrium to the open state), "
+                          "which the local solve's critical points do not give; bound trigger_force_N and "
+                          "bistability_margin instead (the barrier vanishes with them)"),
+    "closing_pressure_kPa": ("read where the pressure path comes back after its snap, a branch the local solve "
+                             "does not follow (it stops at the opening); bound trigger_force_N instead, the same "
+                             "snap-back under a point load"),
+}
 # thickness fields that the manufacturability limit `min_wall` applies to
 WALLS = ("palm.wall_thickness", "palm.rim_thickness", "joint.thickness", "fingers.root_thickness",
          "fingers.tip_thickness")
@@ -179,18 +189,17 @@ def _check_variable(base: dict, path: str, lo: float, hi: float) -> str | None:
     return None
 
 
-def _check_target(name: str, objects: set[str]) -> str | None:
+def _check_target(name: str, objects: set[str], role: str = "a target") -> str | None:
     metric, _, obj = name.partition(".")
     if metric in OBJECT_METRICS:
         if not obj:
             return f"{metric} is a scene object's metric: name it as {metric}.<object>"
         if obj not in objects:
             return f"no object {obj!r} in the base spec's scene (objects: {', '.join(sorted(objects)) or 'none'})"
-        return f"the optimiser cannot use object metrics yet (it can: {', '.join(OPTIMISABLE)})"
-    if metric not in PALM_METRICS or obj:
+    elif metric not in PALM_METRICS or obj:
         return f"unknown metric (known: {', '.join(PALM_METRICS + OBJECT_METRICS)})"
-    if metric not in OPTIMISABLE:
-        return f"the optimiser cannot use this metric yet (it can: {', '.join(OPTIMISABLE)})"
+    if metric in NOT_TARGETS:
+        return f"cannot be {role}: {NOT_TARGETS[metric]}"
     return None
 
 
@@ -216,9 +225,9 @@ def _semantics(m: RunModel, base: GripperSpec) -> tuple[str, str] | None:
         key = "minimize" if m.objective.minimize is not None else "maximize"
         name = m.objective.name
         if name not in m.variables:
-            why = _check_target(name, objects)
+            why = _check_target(name, objects, "an objective")
             if why:
-                return f"objective.{key}", why + " or a variable path"
+                return f"objective.{key}", why + (" or a variable path" if why.startswith("unknown") else "")
     for path, tol in m.robust.items():
         if path == "E_rel":
             if tol >= 0.5:

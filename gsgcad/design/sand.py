@@ -7,12 +7,16 @@ symmetry-breaking bifurcation). Constraints, with the design in them:
     Sᵀ r(S v, λ; x) = 0        equilibrium on the symmetric path
     Bᵀ K(S v, λ; x) B w = 0    the tangent is singular along the mode (B = S or T)
     w₀ · w = 1                 the mode's scale (w₀: the warm start's mode)
-the open stable state's Sᵀ r(S v, 0; x) = 0, the palm rules of the spec (so the optimum stays a
+the open stable state's Sᵀ r(S v, 0; x) = 0, for a grasp's finger drive the closed state's linear
+response Sᵀ (K(0; x) S v + F e_apex) = 0, the palm rules of the spec (so the optimum stays a
 valid spec), and the order in which the path meets the opening candidates (so each metric stays
 the point the verification will read). Metrics are then plain expressions: opening force = λ of
 the opening point, trigger force = −λ of the trigger point, margin their ratio, open stroke the
-open state's apex travel, opening pressure the pressure path's opening λ. IPOPT receives exact
-first and second derivatives of all of it from casadi (no finite differences).
+open state's apex travel, finger opening its rim rotation, opening pressure the pressure path's
+opening λ, and a scene object's holding force the closed form of `grasp_model` in the opening
+force, the open state's stroke and rim rotation and the apex stiffness, with the grasp's closure
+(contacts, deflections) as parameters frozen for the step. IPOPT receives exact first and second
+derivatives of all of it from casadi (no finite differences).
 
 Targets are elastic (ℓ1 exact penalty on normalised violations), so an infeasible run still ends at
 the design that misses its targets least, which is what the report names. Each solve is confined
@@ -32,10 +36,15 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from gsgcad.analysis.grasp import G
 from gsgcad.design.arch_casadi import PALM_FIELDS, ArchLayout, palm_vector, residual
+from gsgcad.design.grasp_model import HOLD_METRICS, drive_terms, holding, n_params, split
 from gsgcad.design.run import WALLS, Run, spec_value
 from gsgcad.design.warm import Guess, opening_role
 
+OPEN_BIAS = "finger opening, rad"  # the bias key of the verified minus the solve's finger opening
+OPEN_SCALE = 0.1  # rad: an opening shortfall of this much weighs as much as a target missed by its bound
+STATES = ("open", "linear")  # blocks that are equilibria only (no load factor, no critical mode)
 ORDER_ACTIVE = 1e-6  # mm: opening candidates this close have met (the path's first one may swap)
 
 # metric -> (load path, roles it is read at); FORCE_LIKE scale with the modulus
@@ -44,9 +53,15 @@ METRIC_ROLES = {
     "trigger_force_N": ("point", ("trigger", "open")),
     "bistability_margin": ("point", ("opening", "trigger", "open")),
     "open_stroke_mm": ("point", ("open",)),
+    "finger_opening_deg": ("point", ("open",)),
     "opening_pressure_kPa": ("pressure", ("opening",)),
+    # a scene object's: the finger drive needs the opening force, the open state and the apex stiffness
+    "holding_force_N": ("point", ("opening", "open", "linear")),
+    "safety_factor": ("point", ("opening", "open", "linear")),
 }
 FORCE_LIKE = {"opening_force_N", "trigger_force_N", "opening_pressure_kPa"}
+# a holding force's elastic part scales with the modulus and its vacuum part does not, so the solve
+# bounds its spread by the force-like one (conservative); the verification applies it exactly
 PENALTY = 100.0   # weight of a normalised target violation against the normalised objective
 RULE_GAP = 1e-3   # mm kept between the optimum and a spec rule's limit (strict inequalities)
 REGULARISE = 1e-6  # pulls variables no metric depends on to their start (a unique optimum)
@@ -69,13 +84,27 @@ class SolveResult:
 
 def needed(run: Run) -> dict[str, set[str]]:
     """Roles needed on each load path by the run's targets and objective."""
-    names = list(run.targets) + ([run.model.objective.name] if run.model.objective else [])
     out: dict[str, set[str]] = {}
-    for n in names:
-        if n in METRIC_ROLES:
-            path, roles = METRIC_ROLES[n]
+    for n in _used(run):
+        metric = split(n)[0]
+        if metric in METRIC_ROLES:
+            path, roles = METRIC_ROLES[metric]
             out.setdefault(path, set()).update(roles)
     return out
+
+
+def _used(run: Run) -> list[str]:
+    return list(run.targets) + ([run.model.objective.name] if run.model.objective else [])
+
+
+def grasped(run: Run) -> list[str]:
+    """The scene objects whose metrics the run's targets or objective use, sorted."""
+    return sorted({split(n)[1] for n in _used(run) if split(n)[0] in HOLD_METRICS})
+
+
+def scales_with_modulus(name: str) -> bool:
+    """Whether the solve spreads this metric by E_rel (FORCE_LIKE, and a holding force's bound)."""
+    return name in FORCE_LIKE or split(name)[0] in HOLD_METRICS
 
 
 def corners(run: Run) -> list[dict[str, float]]:
@@ -103,9 +132,12 @@ class Sand:
         box = corners(run) if robust else [{}]
         self.corners = [{}] + (box if box != [{}] else [])
         self.e_rel = run.model.robust.get("E_rel", 0.0)
+        self.objects = grasped(run)
+        self.fref = {p: self._scale(guesses[p]) for p in self.paths}
         self.first = self._first(guesses, {})
         self.keys = {path: self._keys(path, guesses[path]) for path in self.paths}
-        self.symmetric = {(p, k): guesses[p][k].symmetric_mode for p, ks in self.keys.items() for k in ks}
+        self.symmetric = {(p, k): guesses[p][k].symmetric_mode for p, ks in self.keys.items() for k in ks
+                          if k not in STATES}
         self._build(guesses)
 
     def signature(self, guesses: dict[str, dict[str, Guess]]) -> bool:
@@ -113,10 +145,9 @@ class Sand:
         return all(set(self._keys(p, guesses[p])) == set(self.keys[p]) for p in self.paths) and \
             all(guesses[p][k].symmetric_mode == s for (p, k), s in self.symmetric.items())
 
-    @staticmethod
-    def _first(guesses, first: dict[str, str]) -> dict[str, str]:
+    def _first(self, guesses, first: dict[str, str]) -> dict[str, str]:
         """Which opening candidate each path meets first: as the warm start's path does, unless given."""
-        return {p: opening_role(gs) for p, gs in guesses.items()} | first
+        return {p: opening_role(guesses[p]) for p in self.paths} | first
 
     def _keys(self, path: str, gs: dict[str, Guess]) -> list[str]:
         keys = set()
@@ -145,8 +176,12 @@ class Sand:
         x = ca.DM(self.lo) + ca.DM(self.hi - self.lo) * s
         s_ref = ca.SX.sym("s_ref", nv)
         bias = {n: ca.SX.sym(f"bias_{n}") for n in self.run.targets}
+        open_bias = ca.SX.sym("bias_opening")  # rad: the verified finger opening minus the solve's
         w0 = {pk: ca.SX.sym(f"w0_{pk[0]}_{pk[1]}", (lay.S if sym else lay.T).shape[1])
-              for pk, sym in self.symmetric.items() if pk[1] != "open"}
+              for pk, sym in self.symmetric.items()}
+        # each corner's frozen closure of each grasped object (grasp_model.GraspLin.params)
+        closure = {(ci, o): ca.SX.sym(f"grasp_{ci}_{o}", n_params(nv)) for ci in range(len(self.corners))
+                   for o in self.objects}
         # 1 where the path meets its symmetric limit point first, 0 where the bifurcation
         self.sel_paths = sorted(p for p in self.paths if {"open_limit", "open_bif"} <= set(self.keys[p]))
         sel = {p: ca.SX.sym(f"limit_first_{p}") for p in self.sel_paths}
@@ -164,16 +199,24 @@ class Sand:
 
         for ci, off in enumerate(self.corners):
             P = self._palm(x, off)
-            travel, lam_of = {}, {}
+            travel, lam_of, state_of = {}, {}, {}
             for path in sorted(self.paths):
-                fref = self._scale(guesses[path])
+                fref = self.fref[path]
                 for key in self.keys[path]:
                     v = ca.SX.sym(f"v_{ci}_{path}_{key}", lay.S.shape[1])
                     u = S @ v
-                    lam = 0.0 if key == "open" else ca.SX.sym(f"lam_{ci}_{path}_{key}")
-                    eq(S.T @ residual(lay, P, u, lam, path) / fref)
+                    lam = 0.0 if key in STATES else ca.SX.sym(f"lam_{ci}_{path}_{key}")
+                    if key == "linear":
+                        # K(0) u + F e_apex = 0: the linear response to the path's opening load F
+                        # (so u is of the size of the other states, mm)
+                        apex = np.zeros(lay.n)
+                        apex[lay.control] = fref
+                        eq(S.T @ (self._tangent_times(P, ca.DM.zeros(lay.n), 0.0, path, u) + ca.DM(apex)) / fref)
+                    else:
+                        eq(S.T @ residual(lay, P, u, lam, path) / fref)
+                    state_of[(path, key)] = u
                     block = [v]
-                    if key != "open":
+                    if key not in STATES:
                         B = S if self.symmetric[(path, key)] else T
                         w = ca.SX.sym(f"w_{ci}_{path}_{key}", B.shape[1])
                         # K(u) B w / fref, with u in mm: the mode equations in force units per mm
@@ -196,7 +239,8 @@ class Sand:
                 g += order
                 lbg += [0.0] * len(order)
                 ubg += [np.inf] * len(order)
-            metrics_by_corner.append(self._metrics(lam_of, travel, sel))
+            metrics_by_corner.append(self._metrics(lam_of, travel, sel, state_of)
+                                     | self._grasps(x, off, P, lam_of, travel, sel, state_of, closure, ci))
         # every corner of the box must be a valid spec too (it is analysed as one)
         rules = [r for off in self.corners for r in self._rules(x, off)]
         g += rules
@@ -217,12 +261,25 @@ class Sand:
                     g.append((val - bound) / scale + (sl if side == "min" else -sl))
                     lbg.append(0.0 if side == "min" else -np.inf)
                     ubg.append(np.inf if side == "min" else 0.0)
+        # a grasped object must pass the open fingers (below that opening its holding force is zero,
+        # a cliff): opening + its verified bias >= the smallest admitting one, elastic, every corner
+        for o in self.objects:
+            sl = ca.SX.sym(f"slack_open_{o}")
+            slacks.append(sl)
+            self.slack_names.append((f"opening admits {o}", "min"))
+            for ci, m in enumerate(metrics_by_corner):
+                need = closure[(ci, o)][n_params(nv) - 1]
+                theta = m["finger_opening_deg"] * math.pi / 180 + open_bias
+                g.append((theta - need) / OPEN_SCALE + sl)
+                lbg.append(0.0)
+                ubg.append(np.inf)
         blocks += slacks
         self.n_slack = len(slacks)
         nominal = metrics_by_corner[0]
         z = ca.vertcat(*blocks)
-        pvec = ca.vertcat(s_ref, *[bias[n] for n in self.run.targets], *[w0[k] for k in sorted(w0)],
-                          *[sel[p] for p in self.sel_paths])
+        pvec = ca.vertcat(s_ref, *[bias[n] for n in self.run.targets], open_bias, *[w0[k] for k in sorted(w0)],
+                          *[sel[p] for p in self.sel_paths], *[closure[k] for k in sorted(closure)])
+        self.closure_keys = sorted(closure)
         self.w0_keys = sorted(w0)
         self.metric_keys = sorted(nominal)
         self.fun_metrics = ca.Function("metrics", [z, pvec], [ca.horzcat(*[ca.vertcat(*[m[k] for k in self.metric_keys])
@@ -254,13 +311,36 @@ class Sand:
         key = "open_limit" if "open_limit" in gs else "open_bif"
         return max(abs(gs[key].lam), 1e-12)
 
-    def _metrics(self, lam_of, travel, sel) -> dict:
+    @staticmethod
+    def _opening(path, lam_of, sel):
+        """The path's opening load: the candidate it meets first (sel: 1 for the limit point)."""
+        if path in sel:
+            return sel[path] * lam_of[(path, "open_limit")] + (1 - sel[path]) * lam_of[(path, "open_bif")]
+        return lam_of.get((path, "open_limit"), lam_of.get((path, "open_bif")))
+
+    def _grasps(self, x, off, P, lam_of, travel, sel, state_of, closure, ci) -> dict:
+        """Each grasped object's holding force (N) and safety factor at this corner: the closed form
+        of `grasp_model` in this corner's casadi states, its closure frozen (NLP parameters)."""
+        if not self.objects:
+            return {}
+        base = self.run.base
+        theta = ca.fabs(state_of[("point", "open")][self.lay.rim_rotations[0]])
+        k_apex = self.fref["point"] / travel[("point", "linear")]
+        k, v, snap, _ = drive_terms(k_apex, travel[("point", "open")], theta, self._opening("point", lam_of, sel),
+                                    P[2], P[0] / 2 - P[4], base.fingers.count)
+        out = {}
+        for o in self.objects:
+            xc = [x[i] + off.get(n, 0.0) for i, n in enumerate(self.names)]
+            h = holding(closure[(ci, o)], k, v, snap, base.scene.vacuum_kPa, xc)
+            weight = next(obj.mass_g for obj in base.scene.objects if obj.name == o) / 1000 * G
+            out[f"holding_force_N.{o}"] = h
+            out[f"safety_factor.{o}"] = h / weight
+        return out
+
+    def _metrics(self, lam_of, travel, sel, state_of) -> dict:
         out = {}
         for path in self.paths:
-            if path in sel:
-                opening = sel[path] * lam_of[(path, "open_limit")] + (1 - sel[path]) * lam_of[(path, "open_bif")]
-            else:
-                opening = lam_of.get((path, "open_limit"), lam_of.get((path, "open_bif")))
+            opening = self._opening(path, lam_of, sel)
             if path == "point":
                 if opening is not None:
                     out["opening_force_N"] = opening
@@ -270,13 +350,14 @@ class Sand:
                         out["bistability_margin"] = -lam_of[(path, "trigger")] / opening
                 if (path, "open") in travel:
                     out["open_stroke_mm"] = travel[(path, "open")]
+                    out["finger_opening_deg"] = ca.fabs(state_of[(path, "open")][self.lay.rim_rotations[0]]) * 180 / math.pi
             elif opening is not None:
                 out["opening_pressure_kPa"] = opening
         return out
 
     def _worst(self, name, value, side):
         """A force-like metric at the corner of the modulus spread that is worst for `side`."""
-        if name in FORCE_LIKE and self.e_rel:
+        if scales_with_modulus(name) and self.e_rel:
             return value * (1 - self.e_rel if side == "min" else 1 + self.e_rel)
         return value
 
@@ -356,17 +437,24 @@ class Sand:
             if own is not None and key in own.get(path, {}) and own[path][key].symmetric_mode == gu.symmetric_mode:
                 gu = own[path][key]
             v = self.lay.S.T @ gu.u
+            if key == "linear":
+                v = v * self.fref[path]  # the block solves for the response to the opening load
             parts = [v]
-            if key != "open":
+            if key not in STATES:
                 B = self.lay.S if self.symmetric[(path, key)] else self.lay.T
                 w = B.T @ gu.mode
                 if ci == 0:
                     w0[(path, key)] = w / np.linalg.norm(w)
                 parts += [[gu.lam], w / np.dot(w0[(path, key)], w)]  # scaled so that w0 · w = 1
             z0[start:start + n] = np.concatenate(parts)
-        p0 = np.concatenate([self._scaled(x), [bias.get(n, 0.0) for n in self.run.targets]]
+        grasps = []
+        for ci, o in self.closure_keys:
+            own = (at_corners or {}).get(ci)
+            g = (own if own is not None and "grasp" in own else guesses)["grasp"][o]
+            grasps.append(g.params(len(self.names)))
+        p0 = np.concatenate([self._scaled(x), [bias.get(n, 0.0) for n in self.run.targets], [bias.get(OPEN_BIAS, 0.0)]]
                             + [w0[k] for k in self.w0_keys]
-                            + [[1.0 if self.first[p] == "open_limit" else 0.0 for p in self.sel_paths]])
+                            + [[1.0 if self.first[p] == "open_limit" else 0.0 for p in self.sel_paths]] + grasps)
         return z0, p0
 
     # --- solving ------------------------------------------------------------------------------
@@ -398,8 +486,9 @@ class Sand:
         for ci, path, key, start, n in self.layout_z:
             v = z[start:start + self.lay.S.shape[1]]
             u = self.lay.S @ v
-            if key == "open":
-                states[(ci, path, key)] = Guess(0.0, u, None, None, 0.0)
+            if key in STATES:
+                scale = 1.0 / self.fref[path] if key == "linear" else 1.0
+                states[(ci, path, key)] = Guess(1.0 if key == "linear" else 0.0, u * scale, None, None, 0.0)
                 continue
             sym = self.symmetric[(path, key)]
             B = self.lay.S if sym else self.lay.T

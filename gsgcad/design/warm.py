@@ -9,6 +9,10 @@ takes (DESIGN.md §4: it leaves the symmetric path at antisymmetric bifurcations
   state (the antisymmetric branch from the opening bifurcation rejoins there), otherwise the
   symmetric minimum;
 - open: the open stable state, a zero-load symmetric equilibrium.
+- linear: the closed state's linear response to the apex load (the palm centre's initial
+  stiffness, which the grasp's finger drive needs; `arch_casadi.linear_state`);
+- grasp (under the key "grasp", not a path): each targeted scene object closed on with the drive
+  of these points (`grasp_model.linearise`).
 Both candidates for the opening (limit point and first antisymmetric bifurcation) are kept, so the
 solve can hold the order in which the path meets them. The verification re-traces the full path
 and checks every metric, so a changed order is caught there.
@@ -16,11 +20,15 @@ and checks every metric, so a changed order is caught there.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from gsgcad.analysis.palm_arch import TRAVEL, arch_case
+from gsgcad.design.arch_casadi import ArchLayout, linear_state, palm_vector
+from gsgcad.design.grasp_model import HOLD_METRICS, GraspLin, linearise, model_drive
+from gsgcad.design.grasp_model import value as grasp_value
 from gsgcad.errors import AnalysisError
 from gsgcad.mechanics.case import parse_case
 from gsgcad.mechanics.continuation import trace
@@ -67,9 +75,10 @@ def _candidates(crit):
     return lim, bif
 
 
-def point_guesses(spec: GripperSpec, elements: int) -> dict[str, Guess]:
+def point_guesses(spec: GripperSpec, elements: int, lay: ArchLayout | None = None) -> dict[str, Guess]:
     """Critical points of the palm-centre path: `open_limit`, `open_bif` (either may be missing),
-    `trigger` and `open` (the open stable state), or AnalysisError if the design is not bistable."""
+    `trigger` and `open` (the open stable state), or AnalysisError if the design is not bistable;
+    given the casadi layout, also `linear` (the state under 1 N at the apex, linear response)."""
     path = _primary(spec, elements, "point", TRAVEL)
     out: dict[str, Guess] = {}
     crit = list(path.critical)
@@ -93,6 +102,8 @@ def point_guesses(spec: GripperSpec, elements: int) -> dict[str, Guess]:
         out["trigger"] = _guess(bifs[-1])
     elif mins:
         out["trigger"] = _guess(mins[-1])
+    if lay is not None:
+        out["linear"] = Guess(1.0, linear_state(lay, palm_vector(spec)), None, None, 0.0)
     return out
 
 
@@ -116,9 +127,50 @@ def opening_role(guesses: dict[str, Guess]) -> str:
     return min((k for k in ("open_limit", "open_bif") if k in guesses), key=lambda k: guesses[k].s)
 
 
-def guess_metrics(guesses: dict[str, dict[str, Guess]], control: int) -> dict[str, float]:
-    """The metrics the critical points of a warm start give (same reading as the SAND model)."""
+def apex_stiffness(point: dict[str, Guess], control: int) -> float:
+    """The palm centre's initial stiffness, N/mm, from the `linear` state (1 N at the apex)."""
+    return 1.0 / point["linear"].travel(control)
+
+
+def rim_rotation(point: dict[str, Guess], lay: ArchLayout) -> float:
+    """The open state's rim rotation (the fingers' swing), rad, positive."""
+    return abs(float(point["open"].u[lay.rim_rotations[0]]))
+
+
+def grasp_guesses(spec: GripperSpec, point: dict[str, Guess], lay: ArchLayout, objects) -> dict[str, GraspLin]:
+    """Each named scene object closed on with the finger drive of these points (the same drive the
+    SAND model writes in casadi: `grasp_model`)."""
+    drive = finger_drive(spec, point, lay)
+    return {o: linearise(spec, o, drive) for o in sorted(objects)}
+
+
+def finger_drive(spec: GripperSpec, point: dict[str, Guess], lay: ArchLayout):
+    """The grasp's FingerDrive of these palm-centre points (`grasp_model.model_drive`)."""
+    return model_drive(spec, apex_stiffness(point, lay.control), point["open"].travel(lay.control),
+                       rim_rotation(point, lay), point[opening_role(point)].lam)
+
+
+def warm_start(spec: GripperSpec, lay: ArchLayout, paths: dict[str, set[str]], objects) -> dict:
+    """The warm start of a design: the paths' points a run needs (`paths`: path -> roles) and the
+    grasp of each scene object in `objects` under "grasp". AnalysisError if a point is missing."""
+    out: dict = {}
+    if "point" in paths:
+        out["point"] = point_guesses(spec, lay.elements, lay if "linear" in paths["point"] else None)
+        missing = paths["point"] - {"opening"} - set(out["point"])
+        if missing:
+            raise AnalysisError(f"the palm-centre path has no {sorted(missing)[0]} point")
+    if "pressure" in paths:
+        out["pressure"] = pressure_guesses(spec, lay.elements)
+    if objects:
+        out["grasp"] = grasp_guesses(spec, out["point"], lay, objects)
+    return out
+
+
+def guess_metrics(guesses: dict, lay: ArchLayout) -> dict[str, float]:
+    """The metrics the critical points of a warm start give (same reading as the SAND model), and
+    the targeted scene objects' metrics (`<metric>.<object>`) of its grasps."""
     out = {}
+    control = lay.control
     point, press = guesses.get("point"), guesses.get("pressure")
     if point:
         opening = point[opening_role(point)].lam
@@ -128,6 +180,10 @@ def guess_metrics(guesses: dict[str, dict[str, Guess]], control: int) -> dict[st
             out["bistability_margin"] = -point["trigger"].lam / opening
         if "open" in point:
             out["open_stroke_mm"] = point["open"].travel(control)
+            out["finger_opening_deg"] = math.degrees(rim_rotation(point, lay))
     if press:
         out["opening_pressure_kPa"] = press[opening_role(press)].lam
+    for obj, lin in guesses.get("grasp", {}).items():
+        for metric in HOLD_METRICS:
+            out[f"{metric}.{obj}"] = grasp_value(f"{metric}.{obj}", lin)
     return out

@@ -34,6 +34,12 @@ def with_(**changes):
 def test_examples_and_good_run_validate():
     run = run_from_dict(GOOD, "good", ROOT)
     assert run.variables == {"palm.wall_thickness": (0.8, 1.6), "palm.dome_rise": (6.0, 9.5)}
+    # every other metric of DESIGN.md §2, a scene object's included, is a target
+    more = run_from_dict(with_(targets={"holding_force_N.sphere_30": {"min": 5.0}, "safety_factor.cube_30": {"min": 2},
+                                        "finger_opening_deg": {"min": 30}, "opening_pressure_kPa": {"max": 1},
+                                        "open_stroke_mm": {"min": 10}, "opening_force_N": {"max": 1}}), "more", ROOT)
+    assert set(more.targets) == {"holding_force_N.sphere_30", "safety_factor.cube_30", "finger_opening_deg",
+                                 "opening_pressure_kPa", "open_stroke_mm", "opening_force_N"}
     for f in sorted((ROOT / "optimize").glob("*.yaml")):
         assert load_run(f).base.name
 
@@ -53,9 +59,12 @@ def test_examples_and_good_run_validate():
     (with_(targets__grip_N={"min": 1}), "targets.grip_N", "unknown metric"),
     (with_(targets__holding_force_N={"min": 1}), "targets.holding_force_N", "name it as holding_force_N.<object>"),
     (with_(targets={"holding_force_N.ball": {"min": 1}}), "targets.holding_force_N.ball", "no object 'ball'"),
-    (with_(targets={"holding_force_N.sphere_30": {"min": 1}}), "targets.holding_force_N.sphere_30",
-     "cannot use object metrics yet"),
-    (with_(targets__energy_barrier_mJ={"min": 1}), "targets.energy_barrier_mJ", "cannot use this metric yet"),
+    (with_(targets={"grasp_mode.sphere_30": {"min": 1}}), "targets.grasp_mode.sphere_30",
+     "cannot be a target: a category"),
+    (with_(targets__energy_barrier_mJ={"min": 1}), "targets.energy_barrier_mJ", "cannot be a target: an area"),
+    (with_(targets__closing_pressure_kPa={"max": -1}), "targets.closing_pressure_kPa", "cannot be a target: read where"),
+    (with_(targets__bistable={"min": 1}), "targets.bistable", "cannot be a target: a yes/no verdict"),
+    (with_(objective={"maximize": "energy_barrier_mJ"}), "objective.maximize", "cannot be an objective: an area"),
     (with_(objective={"minimize": "opening_force_N", "maximize": "trigger_force_N"}), "objective.minimize",
      "exactly one"),
     (with_(objective={"maximize": "palm.cap"}), "objective.maximize", "unknown metric"),
