@@ -9,7 +9,8 @@ from manifold3d import Manifold, OpType
 
 from gsgcad.geometry.cap import cap, cap_flange
 from gsgcad.geometry.fingers import finger_outline, fingers
-from gsgcad.geometry.palm import finger_azimuths, finger_wedge, joint_box, outer_cylinder, palm, palm_outline, segments
+from gsgcad.geometry.palm import (finger_azimuths, finger_wedge, joint_box, outer_cylinder, palm, palm_outline,
+                                  reaches_under_dome, segments, under_dome)
 from gsgcad.geometry.primitives import radial_strip, revolve, union_section
 from gsgcad.geometry.profile import palm_meridian
 from gsgcad.geometry.ring import ring
@@ -57,10 +58,21 @@ def joined(spec: GripperSpec) -> Manifold:
     into_wall = np.array([[max(w.r_in, j.r_in), j.z_top], [wide, j.z_top],
                           [wide, (j.z_top + w.z_top) / 2], [max(w.r_in, j.r_in), (j.z_top + w.z_top) / 2]])
     finger = finger_outline(spec)
-    hinge_and_finger = union_section([finger, joint_box(spec), into_wall])
     z0, z1 = finger[:, 1].min() - 1.0, c.z_top + 1.0
+    if reaches_under_dome(spec):
+        # the joint reaches up under the dome (palm.joints): one tall box, trimmed to below the
+        # dome's mid-surface inside the rim wall, holds the joint and its reach into the wall
+        tall = np.array([[j.r_in, j.z_bottom], [wide, j.z_bottom], [wide, (j.z_top + w.z_top) / 2],
+                         [j.r_in, (j.z_top + w.z_top) / 2]])
+        hinge_and_finger = union_section([finger, tall])
+        keep = under_dome(spec, z0 - 1, wide + 1.0, z1 + 1.0)
+    else:
+        hinge_and_finger = union_section([finger, joint_box(spec), into_wall])
+        keep = None
     strips = [radial_strip(hinge_and_finger, spec.fingers.width, a) ^ finger_wedge(spec, a, z0, z1)
               for a in finger_azimuths(spec)]
+    if keep is not None:
+        strips = [s ^ keep for s in strips]
     body = Manifold.batch_boolean([shell, cap_flange(spec, r_out=wide)] + strips, OpType.Add)
     return (body ^ outer_cylinder(spec, z0, z1)) - ring(spec)
 

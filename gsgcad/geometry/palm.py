@@ -82,12 +82,42 @@ def joint_box(spec: GripperSpec) -> np.ndarray:
     return np.array([[j.r_in, j.z_bottom], [j.r_out + 1.0, j.z_bottom], [j.r_out + 1.0, j.z_top], [j.r_in, j.z_top]])
 
 
+def reaches_under_dome(spec: GripperSpec) -> bool:
+    """Is a joint thicker than the rim wall, so its inner part lies under the dome?"""
+    return spec.joint.thickness > spec.palm.rim_thickness
+
+
+def under_dome(spec: GripperSpec, z_low: float, r_out: float, z_out: float | None = None) -> Manifold:
+    """From z_low up: under the dome's mid-surface out to the rim wall's mid-radius, and beyond that
+    radius out to r_out up to z_out (default the rim wall's bottom). A joint trimmed to it reaches
+    up under the dome, its top running inside the dome and the rim wall (never along a skin)."""
+    m, p = palm_meridian(spec, 65), spec.palm
+    rm = p.outer_diameter / 2 - p.rim_thickness / 2
+    zo = m.rim_wall.z_bottom if z_out is None else z_out
+    mid = np.column_stack([m.r, m.z])  # apex to rim (a, 0)
+    return revolve(np.vstack([[[0.0, z_low], [r_out, z_low], [r_out, zo], [rm, zo], [rm, 0.0]], mid[::-1]]),
+                   segments(spec))
+
+
 def joints(spec: GripperSpec) -> Manifold:
-    """The hinge blocks between the rim wall's bottom and each finger root."""
+    """The hinge blocks between the rim wall's bottom and each finger root.
+
+    A joint thicker than the rim wall reaches in under the dome, and between its top face and the
+    dome's underside there would be a wedge-shaped crevice, open towards the axis, that no mold
+    can form: mold material in it could leave neither down (the joint is below) nor up (the dome is
+    above). So the molded joint fills it: its inner face runs straight up to the dome, and the
+    kernel's joint is that molded one (the mold's cavity is then exactly the kernel's palm)."""
     j = palm_meridian(spec, 2).joint
-    parts = [radial_strip(joint_box(spec), spec.fingers.width, a) ^ finger_sector(spec, a, j.z_bottom - 1, j.z_top + 1)
+    if not reaches_under_dome(spec):
+        parts = [radial_strip(joint_box(spec), spec.fingers.width, a) ^ finger_sector(spec, a, j.z_bottom - 1, j.z_top + 1)
+                 for a in finger_azimuths(spec)]
+        return Manifold.batch_boolean(parts, OpType.Add)
+    H = spec.palm.chamber_height
+    tall = np.array([[j.r_in, j.z_bottom], [j.r_out + 1.0, j.z_bottom], [j.r_out + 1.0, H], [j.r_in, H]])
+    keep = under_dome(spec, j.z_bottom - 1, j.r_out + 2.0)
+    parts = [radial_strip(tall, spec.fingers.width, a) ^ finger_sector(spec, a, j.z_bottom - 1, H + 1)
              for a in finger_azimuths(spec)]
-    return Manifold.batch_boolean(parts, OpType.Add)
+    return Manifold.batch_boolean(parts, OpType.Add) ^ keep
 
 
 def palm(spec: GripperSpec) -> Manifold:

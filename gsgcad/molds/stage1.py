@@ -13,10 +13,9 @@ with the sprue. Keys: the outer halves bulge up into the plate, the base bulges 
 halves, outer_a bulges into outer_b; clamping: four vertical bolts through the stack and two
 across the split (the keys and bolts across the split only where the outer ring is tall enough).
 
-Where a joint is thicker than the rim wall it reaches in under the dome, and its top face and the
-dome's underside leave a wedge-shaped crevice open towards the axis: mold material in it could
-leave neither down (the joint is below) nor up (the dome is above). Stage 1 fills each crevice with
-silicone (`crevice_fill`), so the molded palm is the kernel's palm plus these fillets.
+Where a joint is thicker than the rim wall it reaches in under the dome; the kernel's joint fills
+the crevice its top would leave under the dome's underside (geometry.palm.joints), since no mold
+piece could come out of it, so the cavity is exactly the kernel's palm.
 
 The pieces are cut apart along surfaces that run inside the cast silicone wherever they meet it
 (the dome's mid-surface, the rim wall's mid-radius, the ring), never along its skin: a cut along a
@@ -65,27 +64,13 @@ def below_mid_surface(spec: GripperSpec, m, z_low: float) -> Manifold:
     return revolve(np.vstack([[[0.0, z_low], [rm, z_low], [rm, 0.0]], mid[::-1]]), segments(spec))
 
 
-def crevice_fill(spec: GripperSpec, m) -> Manifold:
-    """Silicone filling the crevice between each joint's top and the dome's underside (empty when the
-    joints stay under the rim wall). It overlaps the joint and the dome and stands 0.02 mm proud of
-    the joint's faces, so no face of it coincides with one of theirs."""
-    jt, D2, e = spec.joint.thickness, spec.palm.outer_diameter / 2, 0.02
-    if jt <= spec.palm.rim_thickness:
-        return Manifold()
-    zwb = m.rim_wall.z_bottom
-    box_ = np.array([[D2 - jt - e, zwb - e], [D2 + 1, zwb - e], [D2 + 1, spec.palm.chamber_height],
-                     [D2 - jt - e, spec.palm.chamber_height]])
-    under = below_mid_surface(spec, m, zwb - 2 * e)
-    return union(radial_strip(box_, spec.fingers.width + 2 * e, az) ^ under for az in finger_azimuths(spec))
-
-
 def stage1(spec: GripperSpec) -> Stage:
     _feasible(spec)
     m, seg, mold = palm_meridian(spec, 65), segments(spec), spec.mold
     p, jt = spec.palm, spec.joint.thickness
     D2, a, H, rim = p.outer_diameter / 2, p.base_radius, m.chamber_top, p.rim_thickness
     zwb, zjb = m.rim_wall.z_bottom, m.joint.z_bottom
-    part = palm(spec) + crevice_fill(spec, m)
+    part = palm(spec)
     g = gate_size(spec, spec.joint.length)
     up = min(g / 2, (H - zwb) / 4)  # the ring reaches this far up into the rim wall
     ring = ring_runner(spec, seg, D2 - min(jt, rim) / 2, g, zjb - g / 2, zwb + up)

@@ -37,7 +37,7 @@ from gsgcad.geometry.primitives import radial_strip, sector
 from gsgcad.geometry.profile import finger_centreline, palm_meridian
 from gsgcad.molds.features import Channel, block, bolt_holes, keys_on_plane, layout, solid_cylinder, union
 from gsgcad.molds.stage import Piece, Stage
-from gsgcad.molds.stage1 import below_mid_surface, crevice_fill
+from gsgcad.molds.stage1 import below_mid_surface
 from gsgcad.spec import GripperSpec
 
 SIDE = 0.04  # the core reaches this far past each finger's sides and sector, mm (no shared faces)
@@ -126,7 +126,7 @@ def stage2(spec: GripperSpec) -> Stage:
     m, mold, f = palm_meridian(spec, 65), spec.mold, spec.fingers
     D2, H = spec.palm.outer_diameter / 2, spec.palm.chamber_height
     zjb, rim = m.joint.z_bottom, spec.palm.rim_thickness
-    insert = palm(spec) + crevice_fill(spec, m)
+    insert = palm(spec)
     part = joined_fingers(spec)
     z_tip = part.bounding_box()[2]
     # the sprue: on the axis, as wide as the region where the fingers cover the whole disc allows

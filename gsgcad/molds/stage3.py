@@ -27,7 +27,6 @@ from gsgcad.geometry.profile import palm_meridian
 from gsgcad.geometry.ring import ring
 from gsgcad.molds.features import block, bolt_holes, keys_on_plane, layout, solid_cylinder, union
 from gsgcad.molds.stage import Piece, Stage
-from gsgcad.molds.stage1 import crevice_fill
 from gsgcad.spec import GripperSpec
 
 
@@ -42,7 +41,7 @@ def stage3(spec: GripperSpec) -> Stage:
                          f"{mold.wall:g} mm guide round the palm needs {mold.wall + 0.5:g} mm")
     apex = p.dome_rise + p.wall_thickness / 2
     pin = (H - apex) / 2
-    gripper = union([palm(spec), crevice_fill(spec, m), fingers(spec)])
+    gripper = union([palm(spec), fingers(spec)])
     part = cap(spec)
     lay = layout(spec, D2)
     z_low, z_high = H - guide, top + mold.wall

@@ -82,3 +82,52 @@ def test_every_valid_spec_builds_checked_solids(d):
     assert abs(facts["gripper"]["volume_mm3"] - parts_sum) < 1e-6 * parts_sum
     exact = palm_shell_exact(spec)
     assert abs(palm_shell(spec).volume() - exact) / exact < rel_chord_error(spec, spec.palm.wall_thickness)
+
+
+def crevice_exact(spec, samples: int = 400) -> float:
+    """What a joint thicker than the rim wall adds under the dome: over the part of its strip inside
+    the rim wall's inner radius a (x >= D/2 - joint thickness, |y| <= width/2), the height from the
+    joint's top (the rim wall's bottom) up to the dome's lower skin; midpoint rule, mm³."""
+    import numpy as np
+
+    p, m = spec.palm, palm_meridian(spec)
+    a, rho = p.base_radius, p.sphere_radius - p.wall_thickness / 2
+    x0, w = p.outer_diameter / 2 - spec.joint.thickness, spec.fingers.width
+    h = (a - x0) / samples, w / samples
+    x = x0 + (np.arange(samples) + 0.5) * h[0]
+    y = -w / 2 + (np.arange(samples) + 0.5) * h[1]
+    r = np.hypot(*np.meshgrid(x, y))
+    lower = m.center_z + np.sqrt(np.maximum(rho * rho - np.minimum(r, a) ** 2, 0.0))
+    return spec.fingers.count * float(np.where(r < a, lower - m.rim_wall.z_bottom, 0.0).sum()) * h[0] * h[1]
+
+
+def test_thick_joints_fill_the_crevice_under_the_dome(templates):
+    """Joints thicker than the rim wall run straight up to the dome (a mold could not form the
+    crevice there): the palm is the dome, the rim wall and the joint blocks plus exactly that
+    crevice's volume, and a probe in the crevice is all silicone."""
+    from gsgcad.geometry.palm import finger_sector, joint_box, palm
+    from gsgcad.geometry.primitives import cylinder, radial_strip
+    from manifold3d import Manifold, OpType
+
+    for spec in templates.values():
+        assert spec.joint.thickness > spec.palm.rim_thickness  # the templates all have the crevice
+        # facets 10x finer than the templates': the dome's underside is steep where it meets the rim
+        # wall (slope s), and a facet's sagitta moves it up to tol (sqrt(1 + s^2) + s) vertically
+        spec = spec.model_copy(update={"mesh": spec.mesh.model_copy(update={"chord_tolerance": 0.005})})
+        j = palm_meridian(spec, 2).joint
+        blocks = Manifold.batch_boolean(
+            [radial_strip(joint_box(spec), spec.fingers.width, az) ^ finger_sector(spec, az, j.z_bottom - 1, j.z_top + 1)
+             for az in (2 * math.pi * i / spec.fingers.count for i in range(spec.fingers.count))], OpType.Add)
+        solid = palm(spec)
+        added = solid.volume() - (palm_shell(spec) + blocks).volume()
+        want = crevice_exact(spec)
+        assert want > 0.005 * solid.volume()  # not a rounding: about 1 % of the palm
+        # the faceted lower skin is inscribed: it lies at most that far below the sphere
+        a, rho = spec.palm.base_radius, spec.palm.sphere_radius - spec.palm.wall_thickness / 2
+        slope = a / math.sqrt(rho * rho - a * a)
+        area = spec.fingers.count * spec.fingers.width * (a - j.r_in)
+        assert 0 < want - added <= spec.mesh.chord_tolerance * (math.hypot(1, slope) + slope) * area
+        x = (j.r_in + spec.palm.base_radius) / 2
+        z_skin = palm_meridian(spec).center_z + math.sqrt((spec.palm.sphere_radius - spec.palm.wall_thickness / 2) ** 2 - x * x)
+        probe = cylinder(0.1, j.z_top + 0.01, z_skin - 0.05, 12).translate([x, 0.0, 0.0])
+        assert (probe - solid).volume() < 1e-9 * probe.volume()

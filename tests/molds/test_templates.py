@@ -63,6 +63,9 @@ def test_stage1_cast_holds_the_palm_and_stage2_joins_the_fingers(mold_sets, temp
     spec = templates[name]
     s1, s2 = mold_sets[name][0].stage, mold_sets[name][1].stage
     assert (s1.cast ^ palm(spec)).volume() == pytest.approx(palm(spec).volume(), rel=1e-9)
+    # the kernel's palm is what the mold forms (joints filled up to the dome): no 1 % left over
+    cav = mold_sets[name][0].facts["cavity"]
+    assert abs(cav["volume_error"]) < 1e-9 and abs(cav["mismatch_mm3"]) < 1e-9 * cav["cast_mm3"]
     f = fingers(spec)
     assert len(f.decompose()) == spec.fingers.count and len(s2.part.decompose()) == 1
     walls = s2.part.volume() - f.volume()
