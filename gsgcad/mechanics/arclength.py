@@ -23,6 +23,15 @@ from gsgcad.mechanics.linalg import Factor, factor
 _FLOOR = 1e3  # corrections this many tolerances small that stop shrinking count as converged
 
 
+def _remaining(err: float, prev: float) -> float:
+    """Bound on the error left in the state after a correction of size err that followed one
+    of size prev: with contraction ρ = err/prev per iteration (linear convergence, the slower
+    case; Newton's quadratic convergence leaves far less) the rest is err·ρ/(1 − ρ). Used
+    only for ρ <= 1/2, inf otherwise."""
+    rho = err / prev if 0.0 < prev < np.inf else np.inf  # no previous correction: no bound
+    return err * rho / (1.0 - rho) if rho <= 0.5 else np.inf
+
+
 @dataclass
 class Point:
     """A converged equilibrium with the factorised tangent of its last Newton iterate."""
@@ -99,18 +108,21 @@ class Arc:
         return -t if orient is not None and self.dot(t, orient) < 0.0 else t
 
     def correct(self, base: Point, t: Tangent, h: float, guess: tuple[np.ndarray, float] | None = None,
-                *, tol: float | None = None, max_iter: int | None = None) -> Point | None:
+                *, tol: float | None = None, max_iter: int | None = None, project=None) -> Point | None:
         """Equilibrium on the hyperplane ⟨t, x − base⟩ = h; None if Newton fails.
 
         Converged when the last correction is below `tol` in dimensionless units (Newton is
-        quadratic, so the state is then far more accurate than `tol`), or when it stalls
+        quadratic, so the state is then far more accurate than `tol`), or when the error left
+        after it is (``_remaining``: bounded by the corrections' contraction, which saves the
+        last factorisation of a quadratically converging step), or when it stalls
         within `_FLOOR`·tol (round-off amplified by a nearly singular K). `tol` and
-        `max_iter` default to the Arc's.
+        `max_iter` default to the Arc's. `project` (a linear map of dof vectors, e.g. onto the
+        mirror-symmetric states) is applied to every correction, or None.
         """
         tol = self.tol if tol is None else tol
         max_iter = self.max_iter if max_iter is None else max_iter
         u, lam = (base.u + h * t.u, base.lam + h * t.lam) if guess is None else (guess[0].copy(), guess[1])
-        if self.p.corrector is not None:  # the same Newton iteration, compiled for the model
+        if self.p.corrector is not None and project is None:  # the same Newton iteration, compiled
             out = self.p.corrector(self, base, t, h, u, float(lam), tol, max_iter)
             if out is not NotImplemented:
                 return out
@@ -123,6 +135,8 @@ class Arc:
                 return None
             ab = F.solve(np.column_stack((-r, f)))
             a, b = ab[:, 0], ab[:, 1]
+            if project is not None:
+                a, b = project(a), project(b)
             g = np.dot(wt, u - base.u) + ctl * (lam - base.lam) - h
             dlam = -(g + np.dot(wt, a)) / (np.dot(wt, b) + ctl)
             du = a + dlam * b
@@ -134,7 +148,7 @@ class Arc:
             first = err if it == 1 else first
             # Converged below tol, or stalled at the round-off floor that a nearly singular
             # K (a critical point) raises to about tol: accept either, refuse divergence.
-            if err <= tol or (err <= _FLOOR * tol and err > 0.25 * prev):
+            if err <= tol or _remaining(err, prev) <= tol or (err <= _FLOOR * tol and err > 0.25 * prev):
                 return Point(u, float(lam), F, f, it, float(first))
             if it > 2 and err > prev:  # diverging: let the caller cut the step
                 return None

@@ -56,6 +56,8 @@ class Problem:
     corrector(arc, base, t, h, u_guess, λ_guess, tol, max_iter) -> Point | None: an optional
         compiled equivalent of ``Arc.correct``'s Newton loop (it adds its factorisations to
         ``arc.factorizations``); NotImplemented hands the step back to the Python loop.
+    refine: how a single eigenvalue crossing is located: "det" (Illinois on det K) or "eigen"
+        (secant on the crossing eigenvalue, symmetric states kept symmetric; ``critical``).
     """
 
     n: int
@@ -69,6 +71,7 @@ class Problem:
     tol_scale: np.ndarray | None = None
     u0: np.ndarray | None = None
     corrector: Callable | None = None
+    refine: str = "det"
 
 
 @dataclass(frozen=True)

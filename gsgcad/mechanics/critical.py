@@ -27,6 +27,7 @@ from gsgcad.mechanics.arclength import Arc, Point, Tangent
 _ORTHOGONAL = 1e-4  # |φᵀf|/|f| below which a singular point is a bifurcation, not a limit
 _BRACKET_ITER = 4  # Newton iterations allowed for a bracket-narrowing point
 _MAX_REFINE = 60  # Illinois/bisection evaluations per crossing (converges in ~10)
+_SYMMETRIC = 1e-9  # |u − mirror(u)| / |u| below which a step's end states count as mirror-symmetric
 _SECANT_REL = 1e-5  # bracket width, relative to the arc length, where a last secant step is exact
 
 
@@ -64,7 +65,7 @@ def _illinois(a, fa, b, fb, side, new, fnew, replaces_a: bool):
 
 
 def _on_step(arc: Arc, base: Point, t: Tangent, h: float, a: tuple[float, Point], b: tuple[float, Point],
-             final: bool = False) -> Point | None:
+             final: bool = False, project=None, spread: float | None = None) -> Point | None:
     """The step's equilibrium at parameter h, started from the chord between brackets a and b.
 
     Points that only narrow a bracket need their index and det, not the solver tolerance:
@@ -74,9 +75,12 @@ def _on_step(arc: Arc, base: Point, t: Tangent, h: float, a: tuple[float, Point]
     """
     guess = _chord_point(a, b, h)
     hb, ha = b[0], a[0]
+    if project is not None:  # project: keep the states in a subspace (see _symmetric_step)
+        guess = (project(guess[0]), guess[1])
     if final:
-        return arc.correct(base, t, h, guess)
-    return arc.correct(base, t, h, guess, tol=max(arc.tol, 1e-3 * (hb - ha)), max_iter=_BRACKET_ITER)
+        return arc.correct(base, t, h, guess, project=project)
+    spread = hb - ha if spread is None else spread  # how far the estimate may still be off
+    return arc.correct(base, t, h, guess, tol=max(arc.tol, 1e-3 * spread), max_iter=_BRACKET_ITER, project=project)
 
 
 def null_space(p: Point, k: int) -> np.ndarray:
@@ -85,7 +89,11 @@ def null_space(p: Point, k: int) -> np.ndarray:
     n = p.u.size
     X = np.random.default_rng(0).standard_normal((n, k))
     for _ in range(3):
-        X, _ = np.linalg.qr(p.F.solve(X).reshape(n, k))
+        if k == 1:  # one vector: normalising is its QR
+            X = p.F.solve(X).reshape(n, 1)
+            X /= np.linalg.norm(X)
+        else:
+            X, _ = np.linalg.qr(p.F.solve(X).reshape(n, k))
     big = np.argmax(np.abs(X), axis=0)
     return (X * np.sign(X[big, np.arange(k)])).T
 
@@ -156,6 +164,85 @@ def _refine_one(arc: Arc, base: Point, t: Tangent, a: tuple[float, Point], b: tu
     return Crossing(hc, pc, _kind(base, t, pc, modes), modes, (a[1].neg, b[1].neg), bool(refined))
 
 
+def _rayleigh(p: Point, phi: np.ndarray, iterations: int = 2) -> tuple[float, np.ndarray]:
+    """The eigenvalue of p's tangent nearest zero and its unit eigenvector: inverse iteration
+    from φ and the Rayleigh quotient 1/(φᵀK⁻¹φ). Near a crossing that eigenvalue is by far
+    the smallest, so a few steps from the previous point's vector suffice."""
+    x = phi
+    for _ in range(iterations):
+        phi = x / np.linalg.norm(x)
+        x = p.F.solve(phi)
+    return 1.0 / float(np.dot(phi, x)), x / np.linalg.norm(x)
+
+
+def _symmetric_states(arc: Arc, a: Point, b: Point):
+    """The projection onto mirror-symmetric states if the step's ends a and b are symmetric
+    (the primary path of a symmetric structure), else None. The corrector restricted to
+    symmetric states stays regular at a symmetry-breaking bifurcation, where the full one
+    turns singular (two branches cross the hyperplane there) and converges slowly or onto
+    the other branch."""
+    mirror = arc.p.mirror
+    if mirror is None:
+        return None
+    size = max(np.linalg.norm(arc.tw * a.u), np.linalg.norm(arc.tw * b.u))
+    if all(np.linalg.norm(arc.tw * (q.u - mirror(q.u))) <= _SYMMETRIC * size for q in (a, b)):
+        return lambda v: 0.5 * (v + mirror(v))
+    return None
+
+
+def _refine_eigen(arc: Arc, base: Point, t: Tangent, a: tuple[float, Point], b: tuple[float, Point],
+                  s0: float) -> Crossing | tuple[float, Point]:
+    """Locate one eigenvalue crossing (index change of one) between brackets a and b to the
+    solver tolerance: the secant method, safeguarded by the bracket (Illinois), on the
+    crossing eigenvalue itself (``_rayleigh``), which is nearly linear along the path
+    (det K, the product of all eigenvalues, is not on a fine mesh). Every point is a
+    corrector solution on the step's hyperplane family; on a symmetric path it is solved
+    among symmetric states (``_symmetric_states``), so Newton converges quadratically up to
+    a symmetry-breaking bifurcation itself. Stops when the secant's update is below
+    the tolerance (relative to the arc length) and solves that last point to full tolerance.
+    Returns (h, point) instead if a point shows a hidden second crossing (as _refine_one).
+    Which side of the crossing a point is on is read off its index (exact); the eigenvalue
+    estimate only gives the secant its magnitudes."""
+    keep = _symmetric_states(arc, a[1], b[1])
+    fb, phi = _rayleigh(b[1], np.random.default_rng(0).standard_normal(base.u.size), 6)
+    fa, _ = _rayleigh(a[1], phi, 3)
+    # the sides are the index's (exact); the estimate gives the magnitude, signed by side
+    fa, fb = abs(fa), -abs(fb)
+    side = 0
+    last = hc = None
+    refined = False
+    for _ in range(_MAX_REFINE):
+        width = b[0] - a[0]
+        scale = s0 + 0.5 * (a[0] + b[0])
+        h = (a[0] * fb - b[0] * fa) / (fb - fa)
+        h = min(max(h, a[0] + 1e-3 * width), b[0] - 1e-3 * width)
+        # converged: the bracket, or the secant's last move, below the tolerance relative to
+        # the arc length (the final point is then solved to full tolerance)
+        if width <= arc.tol * scale or (last is not None and abs(h - last) <= arc.tol * scale):
+            hc, refined = h, True
+            break
+        # a point need only be as precise as the estimate is likely to be (its last move):
+        # the secant then gains about three digits per point
+        spread = width if last is None else min(width, abs(h - last))
+        last = h
+        h, m = _near(lambda x: _on_step(arc, base, t, x, a, b, project=keep, spread=spread), h, a, b)
+        if m is None:
+            break
+        if m.neg not in (a[1].neg, b[1].neg):
+            return h, m
+        fm, phi = _rayleigh(m, phi)
+        first = m.neg == a[1].neg
+        a, fa, b, fb, side = _illinois(a, fa, b, fb, side, (h, m), abs(fm) if first else -abs(fm), first)
+    if hc is None:  # the corrector gave up inside the bracket: its secant root, on the chord
+        fa, fb = abs(_rayleigh(a[1], phi)[0]), -abs(_rayleigh(b[1], phi)[0])
+        hc = (a[0] * fb - b[0] * fa) / (fb - fa)
+        refined = b[0] - a[0] <= _SECANT_REL * (s0 + hc)
+    pc = _on_step(arc, base, t, hc, a, b, final=True, project=keep) or _chord(arc, a, b, hc)
+    mode = _rayleigh(pc, phi, 3)[1]
+    mode = (mode * np.sign(mode[np.argmax(np.abs(mode))]))[None, :]
+    return Crossing(hc, pc, _kind(base, t, pc, mode), mode, (a[1].neg, b[1].neg), bool(refined))
+
+
 def _kind(base: Point, t: Tangent, pc: Point, modes: np.ndarray) -> str:
     """Limit point if the load does work on a critical mode (φᵀf ≠ 0: λ cannot grow
     through the point), else bifurcation. A limit point is a max if λ was rising."""
@@ -180,7 +267,10 @@ def crossings(arc: Arc, base: Point, t: Tangent, h: float, end: Point, s0: float
         if jumps > 1 and b[0] - a[0] > 1e3 * arc.tol * (s0 + hm):
             m = _on_step(arc, base, t, hm, a, b)
         if jumps == 1 or m is None or m.neg in (a[1].neg, b[1].neg) and b[0] - a[0] < 1e-3 * h:
-            c = _refine_one(arc, base, t, a, b, s0)  # one crossing, or coincident ones
+            if jumps == 1 and arc.p.refine == "eigen":
+                c = _refine_eigen(arc, base, t, a, b, s0)
+            else:
+                c = _refine_one(arc, base, t, a, b, s0)  # one crossing, or coincident ones
             if isinstance(c, Crossing):
                 found.append(c)
                 continue

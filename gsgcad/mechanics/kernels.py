@@ -231,7 +231,8 @@ def correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead
             return FAILED, u, lam, ab, -1, -np.inf, 0.0, it, first
         if it == 1:
             first = err
-        if err <= tol or (err <= floor * tol and err > 0.25 * prev):
+        rho = err / prev if it > 1 else np.inf  # contraction: the error left is at most err·ρ/(1 − ρ) (arclength._remaining)
+        if err <= tol or (rho <= 0.5 and err * rho / (1.0 - rho) <= tol) or (err <= floor * tol and err > 0.25 * prev):
             return CONVERGED, u, lam, ab, neg, logdet, sign, it, first
         if it > 2 and err > prev:
             return FAILED, u, lam, ab, -1, -np.inf, 0.0, it, first

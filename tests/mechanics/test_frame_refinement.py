@@ -1,0 +1,42 @@
+"""Critical points are refined to the solver tolerance, not to a bracket: every
+symmetry-breaking bifurcation on the perfect cosine beam's primary path (a symmetric path
+that passes several of them, on both sides of zero load) against an independent solution of
+its defining equations: equilibrium among mirror-symmetric states and a zero eigenvalue of
+the tangent's antisymmetric block, solved by scipy's root finder with numpy's dense
+eigenvalues from the refined point. (Bisection-like refinement stopped at ~1e-7 to 3e-6 on
+the later ones, where the corrector turns singular as the branches cross.)"""
+
+import numpy as np
+import pytest
+from scipy.optimize import fsolve
+
+from gsgcad.mechanics.case import parse_case
+from gsgcad.mechanics.continuation import trace
+from gsgcad.mechanics.examples import cosine_beam
+from gsgcad.mechanics.frame import FrameModel
+
+
+def _dense(K):
+    return K if isinstance(K, np.ndarray) else K.toarray()
+
+
+def test_symmetry_breaking_bifurcations_meet_their_defining_equations():
+    fc = parse_case(cosine_beam(32))
+    model = FrameModel(fc)
+    problem = model.problem()
+    res = trace(problem, max_abs=fc.max_abs, switch=False)
+    M = np.column_stack([problem.mirror(e) for e in np.eye(model.n)])
+    w, V = np.linalg.eigh(0.5 * (M + M.T))
+    S, T = V[:, w > 0.5], V[:, w < -0.5]  # symmetric and antisymmetric dof bases
+
+    def equations(x):
+        r, K = model.assemble(S @ x[:-1], x[-1])
+        ev = np.linalg.eigvalsh(T.T @ _dense(K) @ T)
+        return np.r_[S.T @ r, ev[np.argmin(np.abs(ev))]]
+
+    bifs = [c for c in res.primary.critical if c.kind == "bifurcation" and c.symmetry == "antisymmetric"]
+    assert len(bifs) >= 4 and all(c.refined for c in bifs)
+    for c in bifs:
+        x, _, ier, msg = fsolve(equations, np.r_[S.T @ c.u, c.lam], xtol=1e-13, full_output=True)
+        assert ier in (1, 3), msg  # converged (3: to the best xtol can give)
+        assert c.lam == pytest.approx(x[-1], rel=1e-9, abs=0.0)
