@@ -22,6 +22,7 @@ from gsgcad.design.warm import guess_metrics, warm_start
 from gsgcad.errors import AnalysisError, InputError
 
 SEED = 0          # the sample is deterministic
+SIGN = {"closing_pressure_kPa": -1.0}  # metrics that are negative where defined: the fit is of −m
 ELEMENTS = 16     # a fit needs trends, not the last digit
 
 
@@ -60,11 +61,12 @@ def gp_start(run: Run, count: int | None = None) -> dict:
     used = sorted(set(run.targets) | ({run.model.objective.name} if run.model.objective else set()) - set(names))
     fits = {}
     for m in used:
-        rows = [i for i, d in enumerate(mets) if d.get(m) is not None and d[m] > 0]
+        sg = SIGN.get(m, 1.0)
+        rows = [i for i, d in enumerate(mets) if d.get(m) is not None and sg * d[m] > 0]
         if len(rows) < len(names) + 2:
-            raise AnalysisError(f"GP start: only {len(rows)} of {len(pts)} samples have a positive {m}: "
-                                f"too few to fit {len(names) + 1} coefficients")
-        fits[m] = fit_monomial(pts[rows], np.array([mets[i][m] for i in rows]))
+            raise AnalysisError(f"GP start: only {len(rows)} of {len(pts)} samples have a {'positive' if sg > 0 else 'negative'} "
+                                f"{m}: too few to fit {len(names) + 1} coefficients")
+        fits[m] = fit_monomial(pts[rows], np.array([sg * mets[i][m] for i in rows]))
     x = cp.Variable(len(names), pos=True)
     mono = {m: c * cp.prod(cp.hstack([x[i] ** float(a[i]) for i in range(len(names))]))
             for m, (c, a, _, _) in fits.items()}
@@ -74,17 +76,23 @@ def gp_start(run: Run, count: int | None = None) -> dict:
     e_rel = run.model.robust.get("E_rel", 0.0)
     for m, b in run.targets.items():
         f_lo, f_hi = ((1 - e_rel), (1 + e_rel)) if scales_with_modulus(m) else (1.0, 1.0)
-        if b.min is not None:
-            cons.append(b.min / (f_lo * mono[m]) <= 1)
-        if b.max is not None:
-            cons.append(f_hi * mono[m] / b.max <= 1)
+        lower, upper = b.min, b.max
+        if SIGN.get(m, 1.0) < 0:
+            # the fit is of |m| = −m: m >= min is |m| <= −min at its largest spread, and so on
+            lower, upper = (None if b.max is None else -b.max), (None if b.min is None else -b.min)
+        if lower is not None and lower > 0:
+            cons.append(lower / (f_lo * mono[m]) <= 1)
+        if upper is not None:
+            if upper <= 0:
+                continue  # no positive |m| meets it: the GP cannot say more than the local solve will
+            cons.append(f_hi * mono[m] / upper <= 1)
     ob = run.model.objective
     x0 = np.array([spec_value(run.base, n) for n in names])
     if ob is None:  # the nearest design, in ratios, to the base
         objective = cp.sum(cp.hstack([x[i] / x0[i] + x0[i] / x[i] for i in range(len(names))]))
     else:
         term = x[names.index(ob.name)] if ob.name in names else mono[ob.name]
-        objective = term if ob.sign > 0 else 1 / term
+        objective = term if ob.sign * SIGN.get(ob.name, 1.0) > 0 else 1 / term
     prob = cp.Problem(cp.Minimize(objective), cons)
     try:
         prob.solve(gp=True)

@@ -8,12 +8,18 @@
    the solve followed and its merit improved (`_local`); when the two opening candidates meet, the
    other one is made the path's first. With a robust box, the nominal design is solved first, then
    every corner is added, each warm-started from its own trace;
+   A scene object's holding force (or safety factor) is the closed form of `grasp_model` in the
+   solve's states; the closure it freezes is fitted over the variables at each step's start, and
+   a step is judged with its design closed on again (the real contacts and SOCP);
 4. verification: the optimum (and every corner of the robust box) re-analysed with the full traced
-   path (`analysis.palm.analyze_palm`, arch level, at the run's tolerance). A target met there,
+   path (`analysis.palm.analyze_palm`, arch level, at the run's tolerance), and each grasped object
+   by the analysis's own grasp (`palm_drive.finger_drive`, `grasp.grasp`). A target met there,
    within the verification's own discretisation error, is met; otherwise the difference between the
    verified and the casadi value is added to the solve's metric (output space mapping: the casadi
    model is the coarser arch) and it solves again, at most MAX_ROUNDS times. Still missed:
-   AnalysisError naming the target and by how much at the best design found (exit 3).
+   AnalysisError naming the target and by how much at the best design found (exit 3). A grasp that
+   the verification finds refused (the object does not pass the open fingers) moves the bound on
+   the finger opening by the verified minus the solve's opening instead (a cliff, not an offset).
 """
 
 from __future__ import annotations
@@ -25,15 +31,18 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from gsgcad.analysis.grasp import grasp
-from gsgcad.analysis.palm import LevelRun, analyze_palm
+from gsgcad.analysis.metrics import pressure_metrics
+from gsgcad.analysis.palm import PRESSURE_KEYS, RESOLUTIONS, LevelRun, analyze_palm, richardson
+from gsgcad.analysis.palm_arch import arch_case
 from gsgcad.analysis.palm_drive import finger_drive
 from gsgcad.design.arch_casadi import layout
 from gsgcad.design.gp_start import gp_start
 from gsgcad.design.run import Run, apply, spec_value
 from gsgcad.design.grasp_model import HOLD_METRICS, fit, split
-from gsgcad.design.sand import FORCE_LIKE, OPEN_BIAS, Sand, SolveResult, corners, grasped, needed, swapped
+from gsgcad.design.sand import FORCE_LIKE, OPEN_BIAS, Sand, SolveResult, corners, grasped, needed, spread, swapped
 from gsgcad.design.warm import Guess, finger_drive as model_finger_drive, guess_metrics, warm_start
 from gsgcad.errors import AnalysisError, InputError
+from gsgcad.mechanics import analyze_frame
 from gsgcad.spec import GripperSpec
 
 FALLBACK_SAMPLES = 16  # designs sampled for a start when the base has no bistable path
@@ -99,6 +108,39 @@ def _objects(run: Run, spec: GripperSpec, r: LevelRun, e_factor: float) -> dict[
     return out
 
 
+def _analysed(spec: GripperSpec, tol: float, pressure: bool) -> tuple[LevelRun, dict]:
+    """`analyze_palm` at the arch level to `tol`. The pressure path is traced at the palm-centre
+    path's converged resolution and at half of it (its Richardson error joins the record), not up the
+    ladder from 8 elements: past its snap a coarse pressure trace can stop (the corrector fails at
+    large vacuum on 8 elements, e.g. at wall 1.32 mm, rise 8.6 mm on the paper template) and take the
+    whole verification with it although the opening pressure was read before. If the half-resolution
+    trace fails, the double one (up to 128 elements) is the comparison instead."""
+    r, model = analyze_palm(spec, level="arch", tolerance=tol, pressure=False)
+    if not pressure:
+        return r, model
+    traced = {}
+    for n in (r.resolution, r.resolution // 2, 2 * r.resolution):
+        if n in traced or n < 8 or n > RESOLUTIONS["arch"][-1]:
+            continue
+        ans = analyze_frame(arch_case(spec, n, "pressure"))
+        if ans["status"] == "ok":
+            traced[n] = ans
+        if len(traced) == 2:
+            break
+    if len(traced) < 2:
+        raise AnalysisError(f"verification: the pressure path does not trace at {r.resolution} elements "
+                            f"and one other resolution")
+    (lo, a), (hi, b) = sorted(traced.items())
+    disc = richardson(pressure_metrics(a), pressure_metrics(b), PRESSURE_KEYS)
+    pm = pressure_metrics(traced[r.resolution] if r.resolution in traced else b)
+    total = max(model["discretisation_rel_error"] or 0.0, disc)
+    known = lambda v: v if math.isfinite(v) else None  # noqa: E731 - JSON has no infinity
+    model = model | {"discretisation_rel_error": known(total),
+                     "estimated_rel_error": known(total + (model["model_form_rel_error"] or math.inf)),
+                     "pressure_resolutions": [lo, hi]}
+    return replace(r, metrics=r.metrics | pm, pressure=traced.get(r.resolution, b)), model
+
+
 def verify(run: Run, spec: GripperSpec, values: dict[str, float]) -> Verified:
     """Full-path analysis of the design and of every corner of its robust box (E_rel applied by
     scaling the force-like metrics, and the grasp's elastic drive terms: exact for this
@@ -110,12 +152,12 @@ def verify(run: Run, spec: GripperSpec, values: dict[str, float]) -> Verified:
     nominal = None
     for off in [{}] + [c for c in corners(run) if c]:
         s = spec if not off else apply(spec, {p: values[p] + d for p, d in off.items()}, "robust corner")
-        r, model = analyze_palm(s, level="arch", tolerance=tol, pressure=pressure)
+        r, model = _analysed(s, tol, pressure)
         runs.append(r)
         models.append(model)
         err = max(err, model["discretisation_rel_error"] or 0.0)
         metrics = dict(r.metrics) | _objects(run, s, r, 1.0)
-        spread = {side: _objects(run, s, r, f) for side, f in (("min", 1 - e_rel), ("max", 1 + e_rel))} \
+        softer_stiffer = {side: _objects(run, s, r, f) for side, f in (("min", 1 - e_rel), ("max", 1 + e_rel))} \
             if e_rel and grasped(run) else {}
         if nominal is None:
             nominal = metrics
@@ -125,9 +167,9 @@ def verify(run: Run, spec: GripperSpec, values: dict[str, float]) -> Verified:
                     continue
                 v = metrics.get(name)
                 if v is not None and name in FORCE_LIKE:
-                    v *= (1 - e_rel) if side == "min" else (1 + e_rel)
-                elif split(name)[0] in HOLD_METRICS and spread:
-                    v = spread[side][name]
+                    v = spread(v, e_rel, side)
+                elif split(name)[0] in HOLD_METRICS and softer_stiffer:
+                    v = softer_stiffer[side][name]
                 key = (name, side)
                 if v is None:
                     worst[key] = None

@@ -18,6 +18,7 @@ import yaml  # noqa: E402
 from gsgcad.design.arch_casadi import PALM_FIELDS  # noqa: E402
 from gsgcad.design.optimize import Outcome  # noqa: E402
 from gsgcad.design.run import spec_value  # noqa: E402
+from gsgcad.design.sand import grasped  # noqa: E402
 from gsgcad.report.analysis_text import value_text  # noqa: E402
 from gsgcad.spec import spec_to_dict  # noqa: E402
 
@@ -112,7 +113,8 @@ def report_text(out: Outcome) -> str:
     if run.model.robust:
         box = ", ".join(f"{k} ±{v:g}" for k, v in run.model.robust.items())
         L += ["", f"Values are the worst over the robust box ({box}; {len(out.optimum.runs)} corner analyses, "
-              "E_rel applied by scaling the force-like metrics, exact in this linear-elastic model)."]
+              "E_rel applied by scaling the force-like metrics and the grasp's elastic drive terms, exact in this "
+              "linear-elastic model)."]
     ob = run.model.objective
     if ob is not None:
         key = "minimize" if ob.sign > 0 else "maximize"
@@ -128,6 +130,13 @@ def report_text(out: Outcome) -> str:
           f"against the reference level: {value_text(m['model_form_rel_error'])} ({m['model_form_source']}): the targets "
           f"hold for the arch model; that error is not in the margins. A target counts as met within the "
           f"verification's discretisation error ({out.optimum.error:.2g} relative)."]
+    objs = grasped(run)
+    if objs:
+        L += ["", "Scene objects (" + ", ".join(f"`{o}`" for o in objs) + "): verified by the analysis's own grasp "
+              "(finger drive from the traced path, contacts, force-balance SOCP). The solve used the holding force's "
+              "closed form (C × the binding finger's moment limit, exact for a fixed closure by the SOCP's "
+              "homogeneity) with the closure fitted over the variables at each step's start; the grasp model's own "
+              "error (rigid fingers, the palm's drive through virtual work) is not in the margins either."]
     L += ["", "## Force–displacement", "", "![palm-centre paths](curves.png)", ""]
     L += ["## Convergence", "", "![IPOPT convergence](convergence.png)", "",
           "Every IPOPT iteration is in `history.csv`.", "",

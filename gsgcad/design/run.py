@@ -39,9 +39,6 @@ NOT_TARGETS = {
     "energy_barrier_mJ": ("an area under the palm-centre path (from the unstable equilibrium to the open state), "
                           "which the local solve's critical points do not give; bound trigger_force_N and "
                           "bistability_margin instead (the barrier vanishes with them)"),
-    "closing_pressure_kPa": ("read where the pressure path comes back after its snap, a branch the local solve "
-                             "does not follow (it stops at the opening); bound trigger_force_N instead, the same "
-                             "snap-back under a point load"),
 }
 # thickness fields that the manufacturability limit `min_wall` applies to
 WALLS = ("palm.wall_thickness", "palm.rim_thickness", "joint.thickness", "fingers.root_thickness",

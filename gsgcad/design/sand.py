@@ -55,11 +55,12 @@ METRIC_ROLES = {
     "open_stroke_mm": ("point", ("open",)),
     "finger_opening_deg": ("point", ("open",)),
     "opening_pressure_kPa": ("pressure", ("opening",)),
+    "closing_pressure_kPa": ("pressure", ("opening", "trigger", "open")),
     # a scene object's: the finger drive needs the opening force, the open state and the apex stiffness
     "holding_force_N": ("point", ("opening", "open", "linear")),
     "safety_factor": ("point", ("opening", "open", "linear")),
 }
-FORCE_LIKE = {"opening_force_N", "trigger_force_N", "opening_pressure_kPa"}
+FORCE_LIKE = {"opening_force_N", "trigger_force_N", "opening_pressure_kPa", "closing_pressure_kPa"}
 # a holding force's elastic part scales with the modulus and its vacuum part does not, so the solve
 # bounds its spread by the force-like one (conservative); the verification applies it exactly
 PENALTY = 100.0   # weight of a normalised target violation against the normalised objective
@@ -100,6 +101,13 @@ def _used(run: Run) -> list[str]:
 def grasped(run: Run) -> list[str]:
     """The scene objects whose metrics the run's targets or objective use, sorted."""
     return sorted({split(n)[1] for n in _used(run) if split(n)[0] in HOLD_METRICS})
+
+
+def spread(value, e_rel: float, side: str):
+    """The worst end, for a `side` ("min"/"max") bound, of a modulus-proportional value spread by
+    ±e_rel: value ∓ e_rel·|value| (a closing pressure is negative). Floats or casadi expressions."""
+    mag = ca.fabs(value) if isinstance(value, (ca.SX, ca.MX)) else abs(value)
+    return value - e_rel * mag if side == "min" else value + e_rel * mag
 
 
 def scales_with_modulus(name: str) -> bool:
@@ -353,12 +361,15 @@ class Sand:
                     out["finger_opening_deg"] = ca.fabs(state_of[(path, "open")][self.lay.rim_rotations[0]]) * 180 / math.pi
             elif opening is not None:
                 out["opening_pressure_kPa"] = opening
+                if (path, "trigger") in lam_of:
+                    out["closing_pressure_kPa"] = lam_of[(path, "trigger")]
         return out
 
     def _worst(self, name, value, side):
         """A force-like metric at the corner of the modulus spread that is worst for `side`."""
         if scales_with_modulus(name) and self.e_rel:
-            return value * (1 - self.e_rel if side == "min" else 1 + self.e_rel)
+            # the spread moves a value away from zero or towards it: the worst of the two ends
+            return spread(value, self.e_rel, side)
         return value
 
     def _objective(self, x, metrics):

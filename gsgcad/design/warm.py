@@ -8,7 +8,9 @@ takes (DESIGN.md §4: it leaves the symmetric path at antisymmetric bifurcations
 - trigger: on the way back, the last antisymmetric bifurcation with negative load before the open
   state (the antisymmetric branch from the opening bifurcation rejoins there), otherwise the
   symmetric minimum;
-- open: the open stable state, a zero-load symmetric equilibrium.
+- open: the open stable state, a zero-load symmetric equilibrium (the same on both paths);
+- the pressure path's trigger, read the same way, is the closing pressure's point (kPa, negative:
+  the vacuum that snaps the open palm closed), traced only when a run needs it;
 - linear: the closed state's linear response to the apex load (the palm centre's initial
   stiffness, which the grasp's finger drive needs; `arch_casadi.linear_state`);
 - grasp (under the key "grasp", not a path): each targeted scene object closed on with the drive
@@ -75,24 +77,12 @@ def _candidates(crit):
     return lim, bif
 
 
-def point_guesses(spec: GripperSpec, elements: int, lay: ArchLayout | None = None) -> dict[str, Guess]:
-    """Critical points of the palm-centre path: `open_limit`, `open_bif` (either may be missing),
-    `trigger` and `open` (the open stable state), or AnalysisError if the design is not bistable;
-    given the casadi layout, also `linear` (the state under 1 N at the apex, linear response)."""
-    path = _primary(spec, elements, "point", TRAVEL)
-    out: dict[str, Guess] = {}
-    crit = list(path.critical)
-    lim, bif = _candidates(crit)
-    if lim is None and bif is None:
-        raise AnalysisError("warm start: the palm-centre path has no opening (no maximum, no bifurcation)")
-    if lim is not None:
-        out["open_limit"] = _guess(lim)
-    if bif is not None:
-        out["open_bif"] = _guess(bif)
-    first = min((c for c in (lim, bif) if c is not None), key=lambda c: c.s)
+def _snap_back(path, crit, first, out: dict[str, Guess], what: str) -> None:
+    """The open stable state and the trigger (snap-back) point after the opening `first`, into
+    `out`; AnalysisError if the path has no open state (not bistable)."""
     opens = [e for e in path.zero_load if e.index == 0 and e.control < first.control]
     if not opens:
-        raise AnalysisError("warm start: the design is not bistable (no open stable state on the primary path)")
+        raise AnalysisError(f"warm start: the design is not bistable (no open stable state on the {what} path)")
     open_state = opens[0]
     out["open"] = Guess(0.0, open_state.u, None, None, first.s)
     back = [c for c in crit if c.s > first.s and c.lam < 0 and c.control > open_state.control]
@@ -102,23 +92,46 @@ def point_guesses(spec: GripperSpec, elements: int, lay: ArchLayout | None = Non
         out["trigger"] = _guess(bifs[-1])
     elif mins:
         out["trigger"] = _guess(mins[-1])
-    if lay is not None:
-        out["linear"] = Guess(1.0, linear_state(lay, palm_vector(spec)), None, None, 0.0)
-    return out
 
 
-def pressure_guesses(spec: GripperSpec, elements: int) -> dict[str, Guess]:
-    """The pressure path's opening candidates `open_limit`, `open_bif` (kPa)."""
-    path = _primary(spec, elements, "pressure", PRESSURE_TRAVEL)
-    crit = list(path.critical)
-    out = {}
+def _openings(crit, out: dict[str, Guess]):
+    """The opening candidates into `out`; the first of them on the path, or None."""
     lim, bif = _candidates(crit)
     if lim is not None:
         out["open_limit"] = _guess(lim)
     if bif is not None:
         out["open_bif"] = _guess(bif)
-    if not out:
+    return min((c for c in (lim, bif) if c is not None), key=lambda c: c.s, default=None)
+
+
+def point_guesses(spec: GripperSpec, elements: int, lay: ArchLayout | None = None) -> dict[str, Guess]:
+    """Critical points of the palm-centre path: `open_limit`, `open_bif` (either may be missing),
+    `trigger` and `open` (the open stable state), or AnalysisError if the design is not bistable;
+    given the casadi layout, also `linear` (the state under 1 N at the apex, linear response)."""
+    path = _primary(spec, elements, "point", TRAVEL)
+    out: dict[str, Guess] = {}
+    crit = list(path.critical)
+    first = _openings(crit, out)
+    if first is None:
+        raise AnalysisError("warm start: the palm-centre path has no opening (no maximum, no bifurcation)")
+    _snap_back(path, crit, first, out, "palm-centre")
+    if lay is not None:
+        out["linear"] = Guess(1.0, linear_state(lay, palm_vector(spec)), None, None, 0.0)
+    return out
+
+
+def pressure_guesses(spec: GripperSpec, elements: int, closing: bool = False) -> dict[str, Guess]:
+    """The pressure path's opening candidates `open_limit`, `open_bif` (kPa); with `closing`, the
+    path traced on to the open state, and its `trigger` (the closing pressure's point, the vacuum
+    that snaps the open palm back) and `open` (AnalysisError if it has no open state)."""
+    path = _primary(spec, elements, "pressure", TRAVEL if closing else PRESSURE_TRAVEL)
+    crit = list(path.critical)
+    out: dict[str, Guess] = {}
+    first = _openings(crit, out)
+    if first is None:
         raise AnalysisError("warm start: the pressure path has no opening within half the dome's rise")
+    if closing:
+        _snap_back(path, crit, first, out, "pressure")
     return out
 
 
@@ -160,7 +173,10 @@ def warm_start(spec: GripperSpec, lay: ArchLayout, paths: dict[str, set[str]], o
         if missing:
             raise AnalysisError(f"the palm-centre path has no {sorted(missing)[0]} point")
     if "pressure" in paths:
-        out["pressure"] = pressure_guesses(spec, lay.elements)
+        out["pressure"] = pressure_guesses(spec, lay.elements, closing="trigger" in paths["pressure"])
+        missing = paths["pressure"] - {"opening"} - set(out["pressure"])
+        if missing:
+            raise AnalysisError(f"the pressure path has no {sorted(missing)[0]} point")
     if objects:
         out["grasp"] = grasp_guesses(spec, out["point"], lay, objects)
     return out
@@ -183,6 +199,8 @@ def guess_metrics(guesses: dict, lay: ArchLayout) -> dict[str, float]:
             out["finger_opening_deg"] = math.degrees(rim_rotation(point, lay))
     if press:
         out["opening_pressure_kPa"] = press[opening_role(press)].lam
+        if "trigger" in press:
+            out["closing_pressure_kPa"] = press["trigger"].lam
     for obj, lin in guesses.get("grasp", {}).items():
         for metric in HOLD_METRICS:
             out[f"{metric}.{obj}"] = grasp_value(f"{metric}.{obj}", lin)

@@ -12,6 +12,7 @@ import pytest
 import yaml
 from scipy.optimize import brentq
 
+from gsgcad.analysis.analyze import grasp_objects
 from gsgcad.analysis.palm import analyze_palm, run_level
 from gsgcad.design.optimize import misses, optimize
 from gsgcad.design.run import apply, load_run, run_from_dict
@@ -128,3 +129,33 @@ def test_cherry_tomato_example_meets_its_targets():
     m = out.optimum.metrics
     assert 0.02 * (1 - out.optimum.error) <= m["trigger_force_N"] <= 0.05 and m["bistability_margin"] >= 0.15
     assert m["opening_force_N"] < out.baseline.metrics["opening_force_N"]  # the objective improved
+
+
+HOLD = {"variables": {"palm.wall_thickness": [0.8, 1.4], "palm.dome_rise": [7.0, 10.0]},
+        "objective": {"minimize": "opening_force_N"}}
+
+
+def test_holding_force_target_is_met_by_the_analysis_grasp():
+    """A scene object's holding force as a target: the base holds the 30 mm sphere with 8.6 N, the
+    target asks 10 N; the optimum, analysed by `gsgcad analyze`'s own path (arch level, its grasp
+    SOCP), holds it with at least that."""
+    run = run_from_dict({"base": BASE, "solver": FAST, **HOLD,
+                         "targets": {"holding_force_N.sphere_30": {"min": 10.0}, "bistability_margin": {"min": 0.03}}},
+                        "hold", ROOT)
+    out = optimize(run)
+    assert out.baseline.metrics["holding_force_N.sphere_30"] < 10.0   # the target was not met to begin with
+    assert misses(run, out.optimum) == []
+    # `gsgcad analyze`'s grasp on its palm run (the palm-centre path only: no target needs the pressure path)
+    palm, _ = analyze_palm(out.spec, level="arch", tolerance=0.01, pressure=False)
+    held = next(g for g in grasp_objects(out.spec, palm) if g.name == "sphere_30")
+    assert held.holding_force_N >= 10.0 * (1 - out.optimum.error)
+    assert held.holding_force_N == pytest.approx(out.optimum.metrics["holding_force_N.sphere_30"], rel=0.01)
+    assert palm.metrics["bistability_margin"] >= 0.03 * (1 - out.optimum.error)
+
+
+def test_unmeetable_holding_force_names_it_and_the_shortfall():
+    run = run_from_dict({"base": BASE, "solver": FAST, **HOLD, "targets": {"holding_force_N.sphere_30": {"min": 60.0}}},
+                        "hold", ROOT)
+    with pytest.raises(AnalysisError, match=r"holding_force_N\.sphere_30 min 60: the best design found gives "
+                                            r"\d+\.?\d*, short by"):
+        optimize(run)
