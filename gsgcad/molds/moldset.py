@@ -21,9 +21,9 @@ from gsgcad.materials import material
 from gsgcad.molds.checks import check_stage
 from gsgcad.molds.printable import footprint, print_ready
 from gsgcad.molds.stage import Stage
-from gsgcad.molds.stage1 import stage1
-from gsgcad.molds.stage2 import stage2
-from gsgcad.molds.stage3 import stage3
+from gsgcad.molds.stage1 import feasible as feasible1, stage1
+from gsgcad.molds.stage2 import feasible as feasible2, stage2
+from gsgcad.molds.stage3 import feasible as feasible3, stage3
 from gsgcad.spec import GripperSpec
 
 EXCESS = 0.10  # silicone mixed beyond the pour volume
@@ -59,7 +59,10 @@ def checked(spec: GripperSpec, stage: Stage) -> CheckedStage:
 
 
 def mold_set(spec: GripperSpec) -> tuple[CheckedStage, ...]:
-    """The three stages' molds, each checked (GeometryError or InputError naming the stage)."""
+    """The three stages' molds, each checked (GeometryError or InputError naming the stage). A spec
+    some stage cannot mold is refused before any stage is built."""
+    for refuse in (feasible1, feasible2, feasible3):
+        refuse(spec)
     return tuple(checked(spec, make(spec)) for make in (stage1, stage2, stage3))
 
 

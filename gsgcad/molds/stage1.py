@@ -40,7 +40,8 @@ MIN_CORE = 0.8  # thinnest printable core, mm (two 0.4 mm FDM perimeters)
 MIN_VENT = 0.3  # narrowest vent worth printing, mm
 
 
-def _feasible(spec: GripperSpec) -> None:
+def feasible(spec: GripperSpec) -> None:
+    """Refuse (InputError naming the stage and the fields) a spec this stage cannot mold."""
     p = spec.palm
     over_apex = p.chamber_height - p.dome_rise - p.wall_thickness / 2
     if over_apex < MIN_CORE:
@@ -65,7 +66,7 @@ def below_mid_surface(spec: GripperSpec, m, z_low: float) -> Manifold:
 
 
 def stage1(spec: GripperSpec) -> Stage:
-    _feasible(spec)
+    feasible(spec)
     m, seg, mold = palm_meridian(spec, 65), segments(spec), spec.mold
     p, jt = spec.palm, spec.joint.thickness
     D2, a, H, rim = p.outer_diameter / 2, p.base_radius, m.chamber_top, p.rim_thickness

@@ -113,8 +113,23 @@ def finger_width_limit(outer_diameter: float, root_thickness: float, joint_thick
     return 2 * (math.sqrt(max((D2 - 0.05) ** 2 - x_b * x_b, 0.0)) - SIDE)
 
 
-def _feasible(spec: GripperSpec) -> None:
+def _chamber_bottom(spec: GripperSpec) -> float:
+    """Height of the chamber's lowest point, where the dome's upper skin meets the rim wall, mm."""
+    p, m = spec.palm, palm_meridian(spec, 2)
+    return m.center_z + math.sqrt((p.sphere_radius + p.wall_thickness / 2) ** 2 - p.base_radius ** 2)
+
+
+def _collar_plane(spec: GripperSpec) -> float:
+    """The shell's top (the collar/shell plane): a mold wall above the finger roots, below the chamber."""
+    return max(_chamber_bottom(spec) / 2, palm_meridian(spec, 2).joint.z_bottom + spec.mold.wall)
+
+
+def feasible(spec: GripperSpec) -> None:
+    """Refuse (InputError naming the stage and the fields) a spec this stage cannot mold."""
     f = spec.fingers
+    if _collar_plane(spec) >= _chamber_bottom(spec) - 0.1:
+        raise InputError(f"stage 2: joint.length ({spec.joint.length:g} mm) is too short for a {spec.mold.wall:g} mm "
+                         f"mold wall above the finger roots below the palm's chamber")
     limit = finger_width_limit(spec.palm.outer_diameter, f.root_thickness, spec.joint.thickness)
     if f.width > limit:
         raise InputError(f"stage 2: fingers.width ({f.width:g} mm) too wide for the finger mold: the core beside "
@@ -122,7 +137,7 @@ def _feasible(spec: GripperSpec) -> None:
 
 
 def stage2(spec: GripperSpec) -> Stage:
-    _feasible(spec)
+    feasible(spec)
     m, mold, f = palm_meridian(spec, 65), spec.mold, spec.fingers
     D2, H = spec.palm.outer_diameter / 2, spec.palm.chamber_height
     zjb, rim = m.joint.z_bottom, spec.palm.rim_thickness
@@ -135,13 +150,7 @@ def stage2(spec: GripperSpec) -> Stage:
     runner = Channel(0.0, 0.0, rs, z_tip - mold.wall, _outer_skin_height(spec, rs) + f.tip_thickness / 2)
     cast = part + runner.solid()
     z_bot = runner.z0
-    # the shell's top: a wall above the finger roots, below the chamber
-    chamber_bottom = m.center_z + math.sqrt((spec.palm.sphere_radius + spec.palm.wall_thickness / 2) ** 2
-                                            - spec.palm.base_radius ** 2)
-    z_cs = max(chamber_bottom / 2, zjb + mold.wall)
-    if z_cs >= chamber_bottom - 0.1:
-        raise InputError(f"stage 2: joint.length ({spec.joint.length:g} mm) is too short for a {mold.wall:g} mm "
-                         f"mold wall above the finger roots below the palm's chamber")
+    z_cs = _collar_plane(spec)
     lay = layout(spec, D2)
     z_top = H - min(1.0, (H - z_cs) / 3)
     seg = segments(spec)

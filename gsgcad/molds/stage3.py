@@ -30,15 +30,22 @@ from gsgcad.molds.stage import Piece, Stage
 from gsgcad.spec import GripperSpec
 
 
+def feasible(spec: GripperSpec) -> None:
+    """Refuse (InputError naming the stage and the fields) a spec this stage cannot mold."""
+    m, wall = palm_meridian(spec, 2), spec.mold.wall
+    outside = spec.palm.chamber_height - m.rim_wall.z_bottom
+    if outside < wall + 0.5:
+        raise InputError(f"stage 3: the rim wall is only {outside:.2f} mm tall outside: a {wall:g} mm guide "
+                         f"round the palm (mold.wall) needs {wall + 0.5:g} mm; raise palm.chamber_height")
+
+
 def stage3(spec: GripperSpec) -> Stage:
+    feasible(spec)
     m, mold, seg = palm_meridian(spec, 65), spec.mold, segments(spec)
     p, c = spec.palm, spec.cap
     D2, H = p.outer_diameter / 2, p.chamber_height
     top = H + c.thickness
-    guide = min(mold.wall, H - m.rim_wall.z_bottom - 0.5)
-    if guide < mold.wall:
-        raise InputError(f"stage 3: the rim wall is only {H - m.rim_wall.z_bottom:.2f} mm tall outside: a "
-                         f"{mold.wall:g} mm guide round the palm needs {mold.wall + 0.5:g} mm")
+    guide = mold.wall
     apex = p.dome_rise + p.wall_thickness / 2
     pin = (H - apex) / 2
     gripper = union([palm(spec), fingers(spec)])

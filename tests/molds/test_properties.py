@@ -1,43 +1,79 @@
-"""A property-based sample of valid specs gives mold sets that pass every check.
+"""Property-based samples of valid specs: every one gives a mold set that passes every check, or is
+refused with a message naming the stage and the spec field that keeps it from being molded.
 
-The sample is seeded (the same 8 specs every run, wherever the repository lives). Known gap: drawn at random, about 1 spec
-in 20-40 outside the templates' proportions still fails a stage-2 check (a mesh with coincident
-vertices after a boolean, or a cavity check that takes in the air under the dome)."""
+Two samples, both drawn from every valid spec (tests/strategies.py, no cap on any dimension):
+- as drawn: about four in five are refused (mostly fingers too wide for a core beside thin joints,
+  or joints too short for a wall above the finger roots); the rest must mold;
+- with room for the molds (the refusals' own conditions lifted: long joints, a deep chamber,
+  fingers within the core's width limit): every one must mold, refusal is a failure.
 
+A fixed seed and no example database: the same examples wherever the repository is checked out
+(derandomize=True hashes the test's file path too, so a clone elsewhere drew other specs)."""
+
+import re
+
+import pytest
 from hypothesis import HealthCheck, given, seed, settings
 
+from gsgcad.errors import InputError
 from gsgcad.molds import mold_set
 from gsgcad.molds.stage2 import finger_width_limit
 from gsgcad.spec import spec_from_dict
 from tests.strategies import valid_spec_dicts
 
+# a refusal names its stage and at least one spec field to change
+REFUSAL = re.compile(r"^stage [123]: .*\b(palm|joint|fingers|cap|mold)\.[a-z_]+")
 
-def _moldable(d: dict) -> dict:
-    """Within the spec's rules, and with the room the molds need (refused otherwise, see
-    test_refusals): joints long enough for a 3 mm wall above the finger roots, a chamber deep
-    enough for a printable core over the dome and a 3 mm guide round the rim wall, fingers narrow
-    enough that the palm's cylinder does not cut their roots' corners inside the curl."""
+SETTINGS = dict(deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+
+
+def _with_room(d: dict) -> dict:
+    """The same spec with the room the molds need (each refused otherwise, see test_refusals):
+    joints long enough for a 3 mm wall above the finger roots, a chamber deep enough for a
+    printable core over the dome and a 3 mm guide round the rim wall, fingers narrow enough for
+    the core beside their roots. Every other dimension stays as drawn (joints thicker than the
+    roots and the rim wall, two to six fingers, any ring)."""
     d["joint"]["length"] = max(d["joint"]["length"], 4.0)
     d["palm"]["chamber_height"] += 2.5
-    # known gap: joints thicker than the finger root (overhanging it inside the curl) can break the
-    # stage-2 pieces' meshes (coincident vertices); the templates' joints are thinner than the root
-    root = d["fingers"]["root_thickness"]
-    d["joint"]["thickness"] = min(d["joint"]["thickness"], 0.9 * root)
-    limit = finger_width_limit(d["palm"]["outer_diameter"], root, d["joint"]["thickness"])
+    limit = finger_width_limit(d["palm"]["outer_diameter"], d["fingers"]["root_thickness"], d["joint"]["thickness"])
     d["fingers"]["width"] = min(d["fingers"]["width"], 0.95 * limit)
     return d
 
 
-# A fixed seed and no example database: the same 8 specs wherever the repository is checked out
-# (derandomize=True hashes the test's file path too, so CI's clone drew other specs).
-@seed(20261213)
-@settings(max_examples=8, deadline=None, database=None,
-          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
-@given(valid_spec_dicts().map(_moldable))
-def test_valid_specs_mold(d):
-    spec = spec_from_dict(d)
-    stages = mold_set(spec)  # raises on any failed check
+def _passes(spec, stages) -> None:
     assert [cs.stage.number for cs in stages] == [1, 2, 3]
     for cs in stages:
         assert abs(cs.facts["cavity"]["volume_error"]) <= 0.01
         assert cs.facts["min_wall_mm"] >= spec.mold.wall - 1e-3
+        assert all(f["bodies"] == 1 for n, f in cs.facts.items() if n in {p.name for p in cs.stage.pieces})
+
+
+@seed(20261213)
+@settings(max_examples=12, **SETTINGS)
+@given(valid_spec_dicts())
+def test_valid_specs_mold_or_are_refused_naming_stage_and_field(d):
+    spec = spec_from_dict(d)
+    try:
+        stages = mold_set(spec)  # a failed check raises GeometryError: a bug, not a refusal
+    except InputError as e:
+        assert REFUSAL.match(str(e)), str(e)
+        return
+    _passes(spec, stages)
+
+
+@seed(20261214)
+@settings(max_examples=12, **SETTINGS)
+@given(valid_spec_dicts().map(_with_room))
+def test_valid_specs_with_room_mold(d):
+    spec = spec_from_dict(d)
+    _passes(spec, mold_set(spec))
+
+
+@pytest.mark.parametrize("message", [
+    "stage 1: dome too high for the chamber core: it would be 0.70 mm thick over the apex; raise palm.chamber_height",
+    "stage 3: the rim wall is only 1.80 mm tall outside: a 3 mm guide round the palm (mold.wall) needs 3.5 mm",
+])
+def test_refusal_pattern_takes_stage_and_field(message):
+    assert REFUSAL.match(message)
+    assert not REFUSAL.match(message.replace("stage ", "step "))
+    assert not REFUSAL.match(re.sub(r"\((mold\.wall)\)|palm\.chamber_height", "", message))
