@@ -122,8 +122,8 @@ class Arc:
         tol = self.tol if tol is None else tol
         max_iter = self.max_iter if max_iter is None else max_iter
         u, lam = (base.u + h * t.u, base.lam + h * t.lam) if guess is None else (guess[0].copy(), guess[1])
-        if self.p.corrector is not None and project is None:  # the same Newton iteration, compiled
-            out = self.p.corrector(self, base, t, h, u, float(lam), tol, max_iter)
+        if self.p.corrector is not None:  # the same Newton iteration, compiled
+            out = self.p.corrector(self, base, t, h, u, float(lam), tol, max_iter, project)
             if out is not NotImplemented:
                 return out
         wt = self.w2 * t.u

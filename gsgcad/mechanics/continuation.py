@@ -53,7 +53,7 @@ class Problem:
     tol_scale: per-dof weights of the Newton convergence test (default: ``scale``, and 1
         for dofs whose scale is 0, i.e. radians for rotations).
     u0: start state at λ = 0 (default zeros); it must be an equilibrium.
-    corrector(arc, base, t, h, u_guess, λ_guess, tol, max_iter) -> Point | None: an optional
+    corrector(arc, base, t, h, u_guess, λ_guess, tol, max_iter, project) -> Point | None: an optional
         compiled equivalent of ``Arc.correct``'s Newton loop (it adds its factorisations to
         ``arc.factorizations``); NotImplemented hands the step back to the Python loop.
     refine: how a single eigenvalue crossing is located: "det" (Illinois on det K) or "eigen"

@@ -186,8 +186,19 @@ def _symmetric_states(arc: Arc, a: Point, b: Point):
         return None
     size = max(np.linalg.norm(arc.tw * a.u), np.linalg.norm(arc.tw * b.u))
     if all(np.linalg.norm(arc.tw * (q.u - mirror(q.u))) <= _SYMMETRIC * size for q in (a, b)):
-        return lambda v: 0.5 * (v + mirror(v))
+        return SymmetricPart(mirror)
     return None
+
+
+class SymmetricPart:
+    """v -> ½(v + mirror(v)), the projection onto mirror-symmetric states (a model's compiled
+    corrector recognises it by its type and applies its own copy of the mirror)."""
+
+    def __init__(self, mirror):
+        self.mirror = mirror
+
+    def __call__(self, v: np.ndarray) -> np.ndarray:
+        return 0.5 * (v + self.mirror(v))
 
 
 def _refine_eigen(arc: Arc, base: Point, t: Tangent, a: tuple[float, Point], b: tuple[float, Point],

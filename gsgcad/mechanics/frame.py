@@ -128,6 +128,11 @@ class FrameModel:
             self._d0_c = np.ascontiguousarray(self.d0, dtype=float)
             self._spring_dof_c = np.ascontiguousarray(sdof, dtype=np.int64)
             self._spring_k_c = np.ascontiguousarray(self.spring_k, dtype=float)
+        self._no_perm, self._no_sgn = np.zeros(0, dtype=np.int64), np.zeros(0)
+        self._mirror = mirror_map(case, self.dof)
+        if self._mirror is not None:  # the mirror as arrays: mirror(v)[i] = sgn[i]·v[perm[i]]
+            img = self._mirror(np.arange(1.0, self.n + 1.0))
+            self._mirror_arrays = (np.abs(img).astype(np.int64) - 1, np.sign(img))
 
     def _positions(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
         """Storage positions of K entries (rows, cols) that are in the pattern."""
@@ -199,16 +204,24 @@ class FrameModel:
         r -= lam * self.f_dead
         return r, SymBand(ab, self.sym_kl)
 
-    def _correct_compiled(self, arc, base, t, h, u, lam, tol, max_iter):
+    def _correct_compiled(self, arc, base, t, h, u, lam, tol, max_iter, project=None):
         """Arc.correct's Newton loop in one compiled call (kernels.correct_band)."""
         from gsgcad.mechanics.arclength import _FLOOR, Point
+        from gsgcad.mechanics.critical import SymmetricPart
         from gsgcad.mechanics.kernels import CONVERGED, UNTRUSTED, correct_band
         from gsgcad.mechanics.linalg import _GROWTH, ldl_factor
+
+        if project is None:
+            perm, sgn = self._no_perm, self._no_sgn
+        elif isinstance(project, SymmetricPart) and project.mirror is self._mirror:
+            perm, sgn = self._mirror_arrays
+        else:
+            return NotImplemented
 
         status, u, lam, ab, neg, logdet, sign, it, first = correct_band(
             self._d0_c, self.L0, self.EA, self.EI, self._edofs_c, self.sym_kl, self._spring_dof_c, self._spring_k_c,
             _FOLDED, self.f_dead, _GROWTH, base.u, float(base.lam), t.u, float(t.lam), float(h), u, lam,
-            arc.w2, float(arc.c2), arc.tw, float(tol), int(max_iter), _FLOOR)
+            arc.w2, float(arc.c2), arc.tw, float(tol), int(max_iter), _FLOOR, perm, sgn)
         if status == UNTRUSTED:
             return NotImplemented  # the Python loop redoes it with pivoted solves where needed
         arc.factorizations += it
@@ -263,7 +276,7 @@ class FrameModel:
             load=self.load,
             control=int(self.dof[case.control_node, case.control_dof]),
             scale=scale,
-            mirror=mirror_map(case, self.dof),
+            mirror=self._mirror,
             bandwidth=int(np.max(e.max(axis=1) - lo)),
             symmetric=self.symmetric,
             tol_scale=tol_scale,

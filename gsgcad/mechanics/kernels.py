@@ -176,13 +176,15 @@ CONVERGED, FAILED, UNTRUSTED = 0, 1, 2
 
 @njit(cache=True)
 def correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead, growth,
-                 base_u, base_lam, tu, tlam, h, u0, lam0, w2, c2, tw, tol, max_iter, floor):
+                 base_u, base_lam, tu, tlam, h, u0, lam0, w2, c2, tw, tol, max_iter, floor, perm, sgn):
     """``arclength.Arc.correct`` for a frame with dead loads only, every Newton iteration
     (assembly, L·D·Lᵀ, the two bordered solves) compiled: the equilibrium on the hyperplane
     ⟨t, x − base⟩ = h from the guess (u0, lam0). Same iteration and the same acceptance
     rules as the Python corrector (see there). Returns (status, u, λ, factor ab, negative
     pivots, log|det|, sign det, iterations, first correction); status UNTRUSTED: a pivot-free
-    factor with a large |L| was met, the caller redoes the step with pivoted solves."""
+    factor with a large |L| was met, the caller redoes the step with pivoted solves.
+    perm, sgn: if perm is not empty, every correction is replaced by its mirror-symmetric part
+    ½(v + mirror(v)), mirror(v)[i] = sgn[i]·v[perm[i]] (symmetry.mirror_map)."""
     n = base_u.shape[0]
     u = u0.copy()
     lam = lam0
@@ -212,6 +214,11 @@ def correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead
             rhs[i, 0] = -r[i]
             rhs[i, 1] = f_dead[i]
         x = ldl_solve(ab, kl, rhs)
+        if perm.shape[0]:
+            y = x.copy()
+            for i in range(n):
+                x[i, 0] = 0.5 * (y[i, 0] + sgn[i] * y[perm[i], 0])
+                x[i, 1] = 0.5 * (y[i, 1] + sgn[i] * y[perm[i], 1])
         g = ctl * (lam - base_lam) - h
         wa = 0.0
         wb = 0.0

@@ -209,9 +209,8 @@ def _factor_symband(K: SymBand) -> Factor:
     if big > _GROWTH:
         # a small pivot that is not an eigenvalue's inflated L: solve with a pivoted factorisation
         # (LAPACK), keep the inertia (Sylvester's law holds for any L·D·Lᵀ of K)
-        F = _factor_dense(K.toarray()) if K.shape[0] <= 2000 else _factor_banded(K.tocsc())
-        return Factor(F.solve, F.logdet, F.singular, sign, negative=neg if F.singular else F.negative
-                      if F._negative is not None else neg)
+        F = _factor_banded(K.tocsc())  # banded LU with partial pivoting: O(n kl²) like L·D·Lᵀ
+        return Factor(F.solve, F.logdet, F.singular, sign, negative=neg)
     return ldl_factor(lu, kl, neg, logdet, sign)
 
 

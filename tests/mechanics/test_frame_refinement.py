@@ -31,12 +31,17 @@ def test_symmetry_breaking_bifurcations_meet_their_defining_equations():
 
     def equations(x):
         r, K = model.assemble(S @ x[:-1], x[-1])
+        if not np.all(np.isfinite(r)):  # an element folded (a wild root-finder trial): far off
+            return np.full(x.size, 1e6)
         ev = np.linalg.eigvalsh(T.T @ _dense(K) @ T)
         return np.r_[S.T @ r, ev[np.argmin(np.abs(ev))]]
 
+    peak = np.max(np.abs(res.primary.lam))
     bifs = [c for c in res.primary.critical if c.kind == "bifurcation" and c.symmetry == "antisymmetric"]
     assert len(bifs) >= 4 and all(c.refined for c in bifs)
     for c in bifs:
         x, _, ier, msg = fsolve(equations, np.r_[S.T @ c.u, c.lam], xtol=1e-13, full_output=True)
         assert ier in (1, 3), msg  # converged (3: to the best xtol can give)
-        assert c.lam == pytest.approx(x[-1], rel=1e-9, abs=0.0)
+        # to 1e-9 of the path's load scale (the solver's tolerance is 1e-10 in its own
+        # dimensionless units): relative to λ itself would ask more of points near zero load
+        assert c.lam == pytest.approx(x[-1], rel=0.0, abs=1e-9 * peak)
