@@ -12,6 +12,8 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
+import gsgcad.analysis.grasp as grasp
+import gsgcad.design.grasp_model as grasp_model
 import gsgcad.design.optimize as opt
 from gsgcad.design.run import load_run
 
@@ -42,6 +44,9 @@ class Counter:
 def one(run):
     traces = Counter(opt, "_guesses")
     checks = Counter(opt, "analyze_palm")
+    fits = Counter(opt, "_fitted")
+    # every grasp closure: traces and fits (grasp_model), verification (analysis.grasp)
+    closures = [Counter(grasp_model, "close_on"), Counter(grasp, "close_on")]
     try:
         t0 = time.perf_counter()
         out = opt.optimize(run)
@@ -49,12 +54,16 @@ def one(run):
     finally:
         traces.restore()
         checks.restore()
+        fits.restore()
+        for c in closures:
+            c.restore()
     solves = [r for _, r in out.rounds]
     ev = lambda k: sum(r.evaluations.get(k, 0) for r in solves)  # noqa: E731
     return {"wall": wall, "solves": len(solves), "iterations": sum(len(r.iterations) for r in solves),
             "f": ev("nlp_f"), "g": ev("nlp_g"), "jac": ev("nlp_jac_g"), "hess": ev("nlp_hess_l"),
             "solve_s": sum(r.wall_time_s for r in solves), "traces": traces.calls, "trace_s": traces.seconds,
-            "verify": checks.calls, "verify_s": checks.seconds}
+            "verify": checks.calls, "verify_s": checks.seconds, "fits": fits.calls, "fit_s": fits.seconds,
+            "closures": sum(c.calls for c in closures), "closure_s": sum(c.seconds for c in closures)}
 
 
 def main():
@@ -66,7 +75,8 @@ def main():
     if args.all:
         cases += [("cherry_tomato", False, 1), ("large_54mm", False, 1)]
     print(f"{'run':<15}{'GP':>4}{'vars':>5}{'tgts':>5}{'median s':>10}{'solves':>7}{'IPOPT it':>9}{'f ev':>6}"
-          f"{'hess ev':>8}{'solve s':>8}{'traces':>7}{'trace s':>8}{'verify':>7}{'verify s':>9}")
+          f"{'hess ev':>8}{'solve s':>8}{'traces':>7}{'trace s':>8}{'verify':>7}{'verify s':>9}{'fits':>5}{'fit s':>6}"
+          f"{'closures':>9}{'closure s':>10}")
     for name, gp, repeat in cases:
         run = load_run(ROOT / "optimize" / f"{name}.yaml")
         if gp:
@@ -77,9 +87,12 @@ def main():
         r = rows[0]  # deterministic: the counts are the same every time
         print(f"{name:<15}{'yes' if gp else 'no':>4}{len(run.variables):>5}{len(run.targets):>5}{med:>10.1f}"
               f"{r['solves']:>7}{r['iterations']:>9}{r['f']:>6}{r['hess']:>8}{r['solve_s']:>8.1f}{r['traces']:>7}"
-              f"{r['trace_s']:>8.1f}{r['verify']:>7}{r['verify_s']:>9.1f}")
-    print("goal: strong_200g (5 variables, 3 targets) <= 30 s; traces: warm starts and step checks "
-          "(each traces every corner's paths), verify: full-path analyses (baseline and every round)")
+              f"{r['trace_s']:>8.1f}{r['verify']:>7}{r['verify_s']:>9.1f}{r['fits']:>5}{r['fit_s']:>6.1f}"
+              f"{r['closures']:>9}{r['closure_s']:>10.1f}")
+    print("goal: a five-variable run with three targets <= 30 s (strong_200g: five variables, four targets, one a "
+          "holding force); traces: warm starts and step checks (each traces every corner's paths and closes on the "
+          "grasped objects), verify: full-path analyses (baseline and every round), fits: closure fits of the holding "
+          "force's model at each step's start, closures: every grasp closure (contact.close_on) in all of them")
 
 
 if __name__ == "__main__":

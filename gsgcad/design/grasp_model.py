@@ -150,7 +150,8 @@ def linearise(spec: GripperSpec, obj_name: str, drive: FingerDrive) -> GraspLin:
     return GraspLin(hold, hold / limits[i] if limits[i] > 0 else 0.0, d, e, branch, weight, mode)
 
 
-FIT_SPAN = 0.1   # half-width of the closure fit's sample box, a fraction of each variable's range
+FIT_SPAN = 0.25  # half-width of the closure fit's sample box, a fraction of each variable's range: the
+#                 solve's trust region (optimize.TRUST), where the fitted model is used
 FIT_SEED = 0     # its Latin hypercube is the same every run
 
 
@@ -163,7 +164,8 @@ def fit(spec_at, names: list[str], x: np.ndarray, lo: np.ndarray, hi: np.ndarray
     left out; without enough, the slopes are zero (the closure frozen)."""
     nv = len(names)
     span = FIT_SPAN * (hi - lo)
-    a, b = np.maximum(x - span, lo), np.minimum(x + span, hi)
+    centre = np.clip(x, lo, hi)   # a start may lie below a bound the limits raise (min_wall)
+    a, b = np.maximum(centre - span, lo), np.minimum(centre + span, hi)
     pts = qmc.scale(qmc.LatinHypercube(nv, seed=FIT_SEED).random(nv + 2), a, b)
     rows, vals = [], []
     q0 = np.array([lin.per_moment, lin.deflection, lin.escape])
@@ -184,14 +186,18 @@ def fit(spec_at, names: list[str], x: np.ndarray, lo: np.ndarray, hi: np.ndarray
                    min_opening=min_opening(spec_at(dict(zip(names, map(float, x)))), obj_name, math.radians(drive.opening_deg)))
 
 
-OPENING_BISECTIONS = 14  # the smallest admitting opening to about 1e-4 of the bracket (0.005° here)
+OPENING_BISECTIONS = 12  # the smallest admitting opening to 1/4096 of the bracket (0.01° here)
+FAR_OPENING = 0.8        # an admitting opening below this fraction of the design's ends the search
 
 
 def min_opening(spec: GripperSpec, obj_name: str, opening: float) -> float:
     """The smallest finger opening (rad) at which `close_on` admits the object: below it the open
     fingers' tips lie over it or stop it before it reaches the everted palm, and the holding force
     drops to zero (a cliff no smooth model sees, so the solve bounds the opening instead). Found by
-    bisection between 0 and `opening` (or up to a right angle if `opening` does not admit it)."""
+    bisection between 0 and `opening` (or up to a right angle if `opening` does not admit it). Once
+    an opening below FAR_OPENING × `opening` admits it, that one is returned: an upper bound of the
+    border (so the bound is safe) far from the design, refined at a later step's start if the
+    design comes near it; the search costs a closure per bisection."""
     obj = next(o for o in spec.scene.objects if o.name == obj_name)
     sol = solid(spec, obj)
     admits = lambda th: close_on(spec, sol, th).refused is None  # noqa: E731
@@ -199,6 +205,8 @@ def min_opening(spec: GripperSpec, obj_name: str, opening: float) -> float:
     if not admits(hi):
         return hi
     for _ in range(OPENING_BISECTIONS):
+        if hi < FAR_OPENING * opening:
+            break
         mid = (lo + hi) / 2
         lo, hi = (lo, mid) if admits(mid) else (mid, hi)
     return hi

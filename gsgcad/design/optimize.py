@@ -38,7 +38,7 @@ from gsgcad.analysis.palm_drive import finger_drive
 from gsgcad.design.arch_casadi import layout
 from gsgcad.design.gp_start import gp_start
 from gsgcad.design.run import Run, apply, spec_value
-from gsgcad.design.grasp_model import HOLD_METRICS, fit, split
+from gsgcad.design.grasp_model import FIT_SPAN, HOLD_METRICS, fit, split
 from gsgcad.design.sand import FORCE_LIKE, OPEN_BIAS, Sand, SolveResult, corners, grasped, needed, spread, swapped
 from gsgcad.design.warm import Guess, finger_drive as model_finger_drive, guess_metrics, warm_start
 from gsgcad.errors import AnalysisError, InputError
@@ -271,7 +271,8 @@ def _local(run, lay, guesses, first, x, bias, rnd, rounds, cache, robust=True):
     radius = TRUST
     sand = _sand(run, lay, guesses, robust, cache)
     at_corners = _corner_guesses(run, sand, x, lay)
-    guesses, at_corners = _fitted(run, sand, guesses, x, lay), _fitted_corners(run, sand, at_corners, x, lay)
+    guesses, at_corners = _fitted(run, sand, guesses, x, lay, prev=guesses), \
+        _fitted_corners(run, sand, at_corners, x, lay)
     best = np.inf if at_corners is None else sand.merit(
         [guess_metrics(guesses, lay)] + [guess_metrics(at_corners[c], lay) for c in sorted(at_corners)],
         x, bias)
@@ -298,7 +299,8 @@ def _local(run, lay, guesses, first, x, bias, rnd, rounds, cache, robust=True):
             m = sand.merit([cm | _grasp_part(g, lay) for cm, g in zip(res.corner_metrics, closed)], xn, bias)
         if m <= best + MERIT_SLACK * max(abs(best), 1.0):
             x, best, accepted = xn, min(m, best), res
-            guesses, at_corners = _fitted(run, sand, trial, x, lay), _fitted_corners(run, sand, corner_trial, x, lay)
+            guesses, at_corners = _fitted(run, sand, trial, x, lay, prev=guesses), \
+                _fitted_corners(run, sand, corner_trial, x, lay, at_corners)
             first = {p: k for p, k in sw.items()}  # a swap holds the other candidate first from here
             if res.step < STEP_INSIDE * radius and not sw:
                 break
@@ -331,22 +333,35 @@ def _corner_guesses(run, sand, x, lay, metrics=None) -> dict | None:
     return out
 
 
-def _fitted(run: Run, sand: Sand, guesses: dict | None, x: np.ndarray, lay, off: dict | None = None) -> dict | None:
+def _fitted(run: Run, sand: Sand, guesses: dict | None, x: np.ndarray, lay, off: dict | None = None,
+            prev: dict | None = None) -> dict | None:
     """The warm start at design x (+ off, a robust corner's offsets) with each grasp's closure
-    fitted over the design variables (`grasp_model.fit`): the next solve's linear closure model."""
+    fitted over the design variables (`grasp_model.fit`): the next solve's linear closure model.
+    A fit of `prev` (the last start's) whose sample box holds this design is kept and re-anchored
+    here (C, d, e of this design's own closure, its slopes and smallest admitting opening): the fit
+    costs some ten closures, and inside its box it is as good as a new one."""
     if guesses is None or not guesses.get("grasp"):
         return guesses
     xc = np.array([x[i] + (off or {}).get(p, 0.0) for i, p in enumerate(sand.names)])
-    drive = model_finger_drive(apply(run.base, dict(zip(sand.names, map(float, xc))), "fit"), guesses["point"], lay)
-    spec_at = lambda values: apply(run.base, values, "fit")  # noqa: E731
-    return guesses | {"grasp": {o: fit(spec_at, sand.names, xc, sand.lo, sand.hi, o, g, drive)
-                                for o, g in guesses["grasp"].items()}}
+    span = FIT_SPAN * (sand.hi - sand.lo)
+    out = {}
+    drive = None
+    for o, g in guesses["grasp"].items():
+        old = (prev or {}).get("grasp", {}).get(o)
+        if old is not None and old.at and old.mode == g.mode and np.all(np.abs(xc - np.array(old.at)) <= span):
+            out[o] = replace(g, at=tuple(map(float, xc)), slope=old.slope, min_opening=old.min_opening)
+            continue
+        if drive is None:
+            drive = model_finger_drive(apply(run.base, dict(zip(sand.names, map(float, xc))), "fit"), guesses["point"], lay)
+        out[o] = fit(lambda values: apply(run.base, values, "fit"), sand.names, xc, sand.lo, sand.hi, o, g, drive)
+    return guesses | {"grasp": out}
 
 
-def _fitted_corners(run: Run, sand: Sand, at_corners: dict | None, x: np.ndarray, lay) -> dict | None:
+def _fitted_corners(run: Run, sand: Sand, at_corners: dict | None, x: np.ndarray, lay,
+                    prev: dict | None = None) -> dict | None:
     if at_corners is None:
         return None
-    return {ci: _fitted(run, sand, g, x, lay, sand.corners[ci]) for ci, g in at_corners.items()}
+    return {ci: _fitted(run, sand, g, x, lay, sand.corners[ci], (prev or {}).get(ci)) for ci, g in at_corners.items()}
 
 
 def _grasp_part(guesses: dict, lay) -> dict[str, float]:
@@ -371,9 +386,14 @@ def _trial(run: Run, values: dict, metrics: dict | None, lay) -> dict | None:
 
 
 def _states(res: SolveResult, guesses: dict) -> dict:
-    """The solve's nominal critical points as the next warm start (same keys as `guesses`)."""
+    """The solve's nominal critical points as the next warm start (same keys as `guesses`), each
+    keeping its arc length along the path from `guesses`: the solve has no arc length, and which
+    opening candidate a path meets first is read from it (`warm.opening_role`). Without it every
+    candidate tied at 0 and a path that had not swapped (the pressure path, when the palm-centre
+    path's candidates met) took its limit point for its opening: the wrong opening pressure."""
     out = {p: dict(g) for p, g in guesses.items()}
     for (ci, path, key), g in res.states.items():
         if ci == 0:
-            out[path][key] = g
+            old = guesses.get(path, {}).get(key)
+            out[path][key] = g if old is None else replace(g, s=old.s)
     return out

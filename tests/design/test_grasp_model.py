@@ -11,6 +11,7 @@ import pytest
 from gsgcad.analysis.grasp import grasp
 from gsgcad.analysis.palm import analyze_palm
 from gsgcad.analysis.palm_drive import apex_stiffness, finger_drive
+from gsgcad.design import grasp_model
 from gsgcad.design.arch_casadi import layout
 from gsgcad.design.grasp_model import holding, linearise, min_opening, model_drive
 from gsgcad.design.run import run_from_dict
@@ -53,10 +54,14 @@ def test_closed_form_is_the_socp_under_any_drive(paper, obj):
         assert abs(real / lin.value - 1) > 0.05   # the drives really differ
 
 
-def test_min_opening_is_the_admission_border(paper):
+def test_min_opening_is_the_admission_border(paper, monkeypatch):
     spec, _, drive = paper
-    th = min_opening(spec, "sphere_30", math.radians(drive.opening_deg))
-    assert 0 < th < math.radians(drive.opening_deg)
+    opening = math.radians(drive.opening_deg)
+    quick = min_opening(spec, "sphere_30", opening)   # may stop early, far below the design's opening
+    monkeypatch.setattr(grasp_model, "FAR_OPENING", 0.0)
+    th = min_opening(spec, "sphere_30", opening)
+    assert 0 < th <= quick < opening  # the early answer is an upper bound of the border: a safe bound
+    assert linearise(spec, "sphere_30", replace(drive, opening_deg=math.degrees(quick))).mode is not None
     assert linearise(spec, "sphere_30", replace(drive, opening_deg=math.degrees(th) * 1.001)).mode is not None
     assert linearise(spec, "sphere_30", replace(drive, opening_deg=math.degrees(th) * 0.999)).mode is None
 

@@ -8,13 +8,14 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 from scipy.optimize import brentq
 
 from gsgcad.analysis.analyze import grasp_objects
 from gsgcad.analysis.palm import analyze_palm, run_level
-from gsgcad.design.optimize import misses, optimize
+from gsgcad.design.optimize import _analysed, _states, misses, optimize
 from gsgcad.design.run import apply, load_run, run_from_dict
 from gsgcad.errors import AnalysisError
 from gsgcad.spec import load_spec
@@ -159,3 +160,44 @@ def test_unmeetable_holding_force_names_it_and_the_shortfall():
     with pytest.raises(AnalysisError, match=r"holding_force_N\.sphere_30 min 60: the best design found gives "
                                             r"\d+\.?\d*, short by"):
         optimize(run)
+
+
+def test_pressure_targets_are_met_at_verification():
+    """Opening and closing pressure (the pressure path's snap and snap-back) as targets."""
+    run = run_from_dict({"base": BASE, "solver": FAST, **HOLD,
+                         "targets": {"closing_pressure_kPa": {"max": -0.02}, "opening_pressure_kPa": {"max": 0.3}}},
+                        "pressure", ROOT)
+    out = optimize(run)
+    assert out.baseline.metrics["closing_pressure_kPa"] > -0.02   # the base needs less vacuum than asked
+    assert misses(run, out.optimum) == []
+    m = out.optimum.metrics
+    assert m["closing_pressure_kPa"] <= -0.02 * (1 - out.optimum.error) and m["opening_pressure_kPa"] <= 0.3
+
+
+def test_pressure_verification_reads_the_converged_resolution(templates):
+    """The verification's pressure metrics are those of the pressure path traced at the palm-centre
+    path's converged resolution, with the Richardson error of that and another resolution."""
+    spec = apply(templates["gsg_paper"], {"palm.wall_thickness": 1.318, "palm.dome_rise": 8.62})
+    r, model = _analysed(spec, 0.005, True)
+    direct = run_level(spec, "arch", r.resolution, pressure=True).metrics
+    assert r.metrics["opening_pressure_kPa"] == direct["opening_pressure_kPa"]
+    assert r.metrics["closing_pressure_kPa"] == direct["closing_pressure_kPa"]
+    lo, hi = model["pressure_resolutions"]
+    assert r.resolution in (lo, hi) and lo < hi
+    assert 0 < model["discretisation_rel_error"] < 0.05
+
+
+def test_solve_states_keep_the_order_of_the_opening_candidates():
+    """A warm start made of the solve's states (when the palm-centre path's candidates met) keeps
+    each path's first opening candidate: the pressure path's bifurcation stays its opening."""
+    from gsgcad.design.sand import SolveResult
+    from gsgcad.design.warm import Guess, opening_role
+    u = np.zeros(3)
+    g = lambda lam, s: Guess(lam, u, u, True, s)  # noqa: E731
+    guesses = {"pressure": {"open_bif": g(0.27, 0.006), "open_limit": g(0.47, 0.02)},
+               "point": {"open_bif": g(0.11, 0.10), "open_limit": g(0.11, 0.09)}}
+    states = {(0, p, k): g(v.lam * 1.01, 0.0) for p, gs in guesses.items() for k, v in gs.items()}
+    res = SolveResult(x={}, metrics={}, corner_metrics=[], violations={}, states=states, status="ok")
+    out = _states(res, guesses)
+    assert opening_role(out["pressure"]) == "open_bif" and opening_role(out["point"]) == "open_limit"
+    assert out["pressure"]["open_bif"].lam == pytest.approx(0.27 * 1.01)
