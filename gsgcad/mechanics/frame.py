@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import time
 from dataclasses import dataclass, replace
+from functools import cached_property
 
 import numpy as np
 import scipy.sparse as sp
@@ -100,11 +101,8 @@ class FrameModel:
         self.EA = case.E * case.A
         self.EI = case.E * case.I
         self.dense = self.n <= _DENSE_MAX
-        self.sc = _scatter(self.edofs, self.n, self.dense)
-        self.diag_pos = self._positions(np.arange(self.n), np.arange(self.n))
         sdof = self.dof[case.spring_node, case.spring_dof]
         self.spring_dof, self.spring_k = sdof, case.spring_k
-        self.spring_pos = self.diag_pos[sdof]
         f0 = np.zeros(self.n)
         dead = ~case.load_follower
         np.add.at(f0, self.dof[case.load_node[dead], 0], case.load_f[dead, 0])
@@ -122,8 +120,9 @@ class FrameModel:
         e = np.where(self.edofs >= 0, self.edofs, -1).max(axis=1)
         lo = np.where(self.edofs >= 0, self.edofs, self.n).min(axis=1)
         kl = int(np.max(np.where(e >= 0, e - lo, 0), initial=0))
-        self.sym_kl = kl if self.symmetric and band_layout(np.array([kl]), np.array([0]), self.n) is not None else None
-        if self.sym_kl is not None:
+        self.band_kl = kl if band_layout(np.array([kl]), np.array([0]), self.n) is not None else None
+        self.sym_kl = self.band_kl if self.symmetric else None
+        if self.band_kl is not None:
             self._edofs_c = np.ascontiguousarray(self.edofs, dtype=np.int64)
             self._d0_c = np.ascontiguousarray(self.d0, dtype=float)
             self._spring_dof_c = np.ascontiguousarray(sdof, dtype=np.int64)
@@ -133,6 +132,19 @@ class FrameModel:
         if self._mirror is not None:  # the mirror as arrays: mirror(v)[i] = sgn[i]·v[perm[i]]
             img = self._mirror(np.arange(1.0, self.n + 1.0))
             self._mirror_arrays = (np.abs(img).astype(np.int64) - 1, np.sign(img))
+
+    # the numpy path's storage maps, built on first use (the compiled path needs none)
+    @cached_property
+    def sc(self) -> _Scatter:
+        return _scatter(self.edofs, self.n, self.dense)
+
+    @cached_property
+    def diag_pos(self) -> np.ndarray:
+        return self._positions(np.arange(self.n), np.arange(self.n))
+
+    @cached_property
+    def spring_pos(self) -> np.ndarray:
+        return self.diag_pos[self.spring_dof]
 
     def _positions(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
         """Storage positions of K entries (rows, cols) that are in the pattern."""
@@ -208,8 +220,8 @@ class FrameModel:
         """Arc.correct's Newton loop in one compiled call (kernels.correct_band)."""
         from gsgcad.mechanics.arclength import _FLOOR, Point
         from gsgcad.mechanics.critical import SymmetricPart
-        from gsgcad.mechanics.kernels import CONVERGED, UNTRUSTED, correct_band
-        from gsgcad.mechanics.linalg import _GROWTH, ldl_factor
+        from gsgcad.mechanics.kernels import CONVERGED, CONVERGED_UNTRUSTED, UNTRUSTED, correct_band
+        from gsgcad.mechanics.linalg import _GROWTH, Factor, SymBand, _band_lu, _general_band, ldl_factor
 
         if project is None:
             perm, sgn = self._no_perm, self._no_sgn
@@ -218,16 +230,21 @@ class FrameModel:
         else:
             return NotImplemented
 
-        status, u, lam, ab, neg, logdet, sign, it, first = correct_band(
+        status, u, lam, ab, neg, logdet, sign, it, first, K = correct_band(
             self._d0_c, self.L0, self.EA, self.EI, self._edofs_c, self.sym_kl, self._spring_dof_c, self._spring_k_c,
             _FOLDED, self.f_dead, _GROWTH, base.u, float(base.lam), t.u, float(t.lam), float(h), u, lam,
             arc.w2, float(arc.c2), arc.tw, float(tol), int(max_iter), _FLOOR, perm, sgn)
         if status == UNTRUSTED:
             return NotImplemented  # the Python loop redoes it with pivoted solves where needed
         arc.factorizations += it
-        if status != CONVERGED:
+        if status == CONVERGED_UNTRUSTED:  # later solves with this state's K: pivoted (linalg._factor_symband)
+            P = _band_lu(_general_band(SymBand(K, self.sym_kl)), self.sym_kl, None)
+            F = Factor(P.solve, logdet, False, sign, negative=neg)
+        elif status == CONVERGED:
+            F = ldl_factor(ab, self.sym_kl, neg, logdet, sign)
+        else:
             return None
-        return Point(u, float(lam), ldl_factor(ab, self.sym_kl, neg, logdet, sign), self.f_dead.copy(), it, float(first))
+        return Point(u, float(lam), F, self.f_dead.copy(), it, float(first))
 
     def _follower(self, u: np.ndarray):
         """Follower nodal loads R(θ)·f0 on free dofs and ∂(fx, fy)/∂θ of each load."""
@@ -338,9 +355,28 @@ def _check_mechanism(model: FrameModel) -> None:
 
     case = model.case
     Lc = float(np.mean(model.L0))
+    unit_k = np.where(case.spring_dof == 2, Lc * Lc, 1.0) * (case.spring_k > 0)
+    if model.band_kl is not None:
+        # the same test in band storage (compiled assembly, L·D·Lᵀ: the unit-strength K is
+        # positive semi-definite, so pivot-free elimination is stable and its pivots are LU's)
+        from gsgcad.mechanics.kernels import assemble_band, ldl_band
+
+        n, kl = model.n, model.band_kl
+        d = np.ones(n)
+        d[model.dof[:, 2][model.dof[:, 2] >= 0]] = 1.0 / Lc
+        r, ab = np.zeros(n), np.zeros((kl + 1, n))
+        assemble_band(model._d0_c, model.L0, model.L0.copy(), model.L0**3 / 12.0, model._edofs_c, np.zeros(n), kl,
+                      model._spring_dof_c, unit_k, np.inf, r, ab)
+        for k in range(kl + 1):
+            ab[k, : n - k] *= d[k:] * d[: n - k]
+        zero = ldl_band(ab, kl)[3]
+        piv = np.zeros(1) if zero else np.abs(ab[0])
+        if piv.min() <= 1e-10 * piv.max():
+            raise InputError("case: the structure is a mechanism (supports, elements and springs leave a free motion)")
+        return
     unit = FrameModel(replace(
         case, E=np.ones_like(case.E), A=model.L0, I=model.L0**3 / 12.0,
-        spring_k=np.where(case.spring_dof == 2, Lc * Lc, 1.0) * (case.spring_k > 0),
+        spring_k=unit_k,
         q=np.zeros_like(case.q), load_follower=np.zeros_like(case.load_follower),
     ))
     d = np.ones(model.n)

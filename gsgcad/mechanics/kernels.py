@@ -117,6 +117,7 @@ def ldl_band(ab, kl):
     sign = 1.0
     zero = False
     big = 0.0
+    prod = 1.0
     w = np.empty(kl + 1)  # w[j − k] = L[j, k] d_k for the k in row j's band
     for j in range(n):
         lo = max(0, j - kl)
@@ -132,7 +133,12 @@ def ldl_band(ab, kl):
         if dj < 0.0:
             neg += 1
             sign = -sign
-        logdet += math.log(abs(dj))
+        # log|det| as a running product, its logarithm taken only before it could overflow
+        # or underflow (a log per pivot costs as much as the factorisation of a narrow band)
+        prod *= abs(dj)
+        if not 1e-150 < prod < 1e150:
+            logdet += math.log(prod)
+            prod = 1.0
         # column j of L: L[i, j] = (K[i, j] − Σ_k L[i, k] d_k L[j, k]) / d_j, i = j+1 .. j+kl
         for i in range(j + 1, min(n, j + kl + 1)):
             v = ab[i - j, j]
@@ -142,6 +148,7 @@ def ldl_band(ab, kl):
             ab[i - j, j] = v
             if abs(v) > big:
                 big = abs(v)
+    logdet += math.log(prod)
     if zero:
         logdet = -np.inf
     return neg, logdet, sign, zero, big
@@ -171,7 +178,7 @@ def ldl_solve(ab, kl, b):
     return x
 
 
-CONVERGED, FAILED, UNTRUSTED = 0, 1, 2
+CONVERGED, FAILED, UNTRUSTED, CONVERGED_UNTRUSTED = 0, 1, 2, 3
 
 
 @njit(cache=True)
@@ -181,8 +188,12 @@ def correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead
     (assembly, L·D·Lᵀ, the two bordered solves) compiled: the equilibrium on the hyperplane
     ⟨t, x − base⟩ = h from the guess (u0, lam0). Same iteration and the same acceptance
     rules as the Python corrector (see there). Returns (status, u, λ, factor ab, negative
-    pivots, log|det|, sign det, iterations, first correction); status UNTRUSTED: a pivot-free
-    factor with a large |L| was met, the caller redoes the step with pivoted solves.
+    pivots, log|det|, sign det, iterations, first correction, K of the last iterate).
+    A pivot-free factor with a large |L| (next to a singular K) solves less precisely; Newton
+    corrects its own solve errors, so the iteration goes on: if it converges with such a last
+    factor the status is CONVERGED_UNTRUSTED (the caller factorises the returned K with
+    pivoting for later solves; the inertia stays the L·D·Lᵀ's), if it fails after one it is
+    UNTRUSTED (the caller redoes the step with pivoted solves throughout).
     perm, sgn: if perm is not empty, every correction is replaced by its mirror-symmetric part
     ½(v + mirror(v)), mirror(v)[i] = sgn[i]·v[perm[i]] (symmetry.mirror_map)."""
     n = base_u.shape[0]
@@ -195,21 +206,27 @@ def correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead
     first = np.inf
     r = np.empty(n)
     ab = np.empty((kl + 1, n))
+    K = np.empty((kl + 1, n))
     rhs = np.empty((n, 2))
+    doubt = False  # an untrusted factor was used on the way
+    bad = FAILED
     for it in range(1, max_iter + 1):
         r[:] = 0.0
         ab[:] = 0.0
         if not assemble_band(d0, L0, EA, EI, edofs, u, kl, spring_dof, spring_k, folded, r, ab):
-            return FAILED, u, lam, ab, -1, -np.inf, 0.0, it, first
+            return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K
         for i in range(n):
             r[i] -= lam * f_dead[i]
             if not math.isfinite(r[i]):
-                return FAILED, u, lam, ab, -1, -np.inf, 0.0, it, first
+                return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K
+        K[:, :] = ab
         neg, logdet, sign, zero, big = ldl_band(ab, kl)
         if zero:
-            return FAILED, u, lam, ab, -1, -np.inf, 0.0, it, first
-        if big > growth:
-            return UNTRUSTED, u, lam, ab, neg, logdet, sign, it, first
+            return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K
+        untrusted = big > growth
+        if untrusted:
+            doubt = True
+            bad = UNTRUSTED
         for i in range(n):
             rhs[i, 0] = -r[i]
             rhs[i, 1] = f_dead[i]
@@ -235,13 +252,13 @@ def correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead
             err = e if not e <= err else err  # NaN propagates, as np.max would
         lam += dlam
         if not math.isfinite(err):
-            return FAILED, u, lam, ab, -1, -np.inf, 0.0, it, first
+            return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K
         if it == 1:
             first = err
         rho = err / prev if it > 1 else np.inf  # contraction: the error left is at most err·ρ/(1 − ρ) (arclength._remaining)
         if err <= tol or (rho <= 0.5 and err * rho / (1.0 - rho) <= tol) or (err <= floor * tol and err > 0.25 * prev):
-            return CONVERGED, u, lam, ab, neg, logdet, sign, it, first
+            return (CONVERGED_UNTRUSTED if untrusted else CONVERGED), u, lam, ab, neg, logdet, sign, it, first, K
         if it > 2 and err > prev:
-            return FAILED, u, lam, ab, -1, -np.inf, 0.0, it, first
+            return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K
         prev = err
-    return FAILED, u, lam, ab, -1, -np.inf, 0.0, max_iter, first
+    return bad, u, lam, ab, -1, -np.inf, 0.0, max_iter, first, K

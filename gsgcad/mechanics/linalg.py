@@ -195,6 +195,17 @@ class SymBand:
         return self.tocsc().toarray()
 
 
+def _general_band(K: SymBand) -> np.ndarray:
+    """K's LAPACK general-band storage for dgbtrf (kl = ku, kl more rows for its fill-in)."""
+    n, kl = K.shape[0], K.kl
+    ab = np.zeros((3 * kl + 1, n))
+    for k in range(kl + 1):
+        ab[2 * kl + k, : n - k] = K.ab[k, : n - k]  # K[j + k, j]
+        if k:
+            ab[2 * kl - k, k:] = K.ab[k, : n - k]  # K[j, j + k]
+    return ab
+
+
 _GROWTH = 1e8  # largest |L| entry of a pivot-free L·D·Lᵀ beyond which its solves are not trusted
 
 
@@ -209,7 +220,7 @@ def _factor_symband(K: SymBand) -> Factor:
     if big > _GROWTH:
         # a small pivot that is not an eigenvalue's inflated L: solve with a pivoted factorisation
         # (LAPACK), keep the inertia (Sylvester's law holds for any L·D·Lᵀ of K)
-        F = _factor_banded(K.tocsc())  # banded LU with partial pivoting: O(n kl²) like L·D·Lᵀ
+        F = _band_lu(_general_band(K), kl, None)  # banded LU with partial pivoting: O(n kl²) too
         return Factor(F.solve, F.logdet, F.singular, sign, negative=neg)
     return ldl_factor(lu, kl, neg, logdet, sign)
 

@@ -24,7 +24,9 @@ def _node_map(X: np.ndarray, axis: int, at: float, tol: float) -> np.ndarray | N
 
 
 def _same(a: np.ndarray, b: np.ndarray) -> bool:
-    return bool(np.allclose(a, b, rtol=1e-9, atol=0.0))
+    # np.allclose(a, b, rtol=1e-9, atol=0) for finite data (parse_case refuses the rest),
+    # without its inf/nan machinery, which costs more than the test on small arrays
+    return bool(np.all(np.abs(a - b) <= 1e-9 * np.abs(b)))
 
 
 def _matches(case, img: np.ndarray, axis: int) -> bool:
