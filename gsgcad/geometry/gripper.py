@@ -61,11 +61,11 @@ def joined(spec: GripperSpec) -> Manifold:
     z0, z1 = finger[:, 1].min() - 1.0, c.z_top + 1.0
     if reaches_under_dome(spec):
         # the joint reaches up under the dome (palm.joints): one tall box, trimmed to below the
-        # dome's mid-surface inside the rim wall, holds the joint and its reach into the wall
-        tall = np.array([[j.r_in, j.z_bottom], [wide, j.z_bottom], [wide, (j.z_top + w.z_top) / 2],
-                         [j.r_in, (j.z_top + w.z_top) / 2]])
+        # dome's mid-surface inside the rim wall's mid-radius and to half the wall's height beyond
+        # it, holds the joint, its reach up to the dome and its reach into the wall
+        tall = np.array([[j.r_in, j.z_bottom], [wide, j.z_bottom], [wide, w.z_top], [j.r_in, w.z_top]])
         hinge_and_finger = union_section([finger, tall])
-        keep = under_dome(spec, z0 - 1, wide + 1.0, z1 + 1.0)
+        keep = under_dome(spec, z0 - 1, wide + 1.0, (j.z_top + w.z_top) / 2)
     else:
         hinge_and_finger = union_section([finger, joint_box(spec), into_wall])
         keep = None

@@ -59,8 +59,11 @@ def check_stage(spec: GripperSpec, stage: Stage) -> dict:
 
 
 def _check_overlaps(stage: Stage, mold: Manifold, with_cast: Manifold) -> None:
-    """Volumes add up to their union's unless some solids overlap: the pieces' and inserts' to
-    `mold`'s, and the mold's and the cast's to `with_cast`'s; the pair is looked for on failure."""
+    """No two of the pieces, inserts and the cast share more than OVERLAP mm³. Fast path: the
+    volumes add up to their union's (the pieces' and inserts' to `mold`'s, the mold's and the
+    cast's to `with_cast`'s). Where they do not, every pair is intersected, and that decides: a
+    union of solids that touch over large faces can come out short by a sliver along a face (0.75
+    mm3 on 183 mm2, 4 um thick, seen on stage 2 with a 0.45 mm rim) where no two solids overlap."""
     solids = [(p.name, p.solid) for p in stage.pieces] + list(stage.inserts)
     spare = sum(s.volume() for _, s in solids) - mold.volume()
     if spare <= OVERLAP and mold.volume() + stage.cast.volume() - with_cast.volume() <= OVERLAP:
@@ -71,7 +74,6 @@ def _check_overlaps(stage: Stage, mold: Manifold, with_cast: Manifold) -> None:
             v = (sa ^ sb).volume()
             if v > OVERLAP:
                 _fail(stage, f"{a} overlaps {b} by {v:.4f} mm3")
-    _fail(stage, "the pieces overlap")
 
 
 def _fill_box(stage: Stage, solids: list[Manifold]) -> Manifold:
