@@ -27,6 +27,7 @@ it switches onto that branch, or until the end.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
 from typing import Callable
 
@@ -34,6 +35,11 @@ import numpy as np
 
 from gsgcad.mechanics.arclength import Arc, Point, Tangent
 from gsgcad.mechanics.critical import Crossing, branch_tangent, crossings, mirror_crossing, zero_load
+
+
+def _norm(x: np.ndarray) -> float:
+    """Euclidean norm of a 1-D array (np.linalg.norm's dispatch costs more on short vectors)."""
+    return math.sqrt(float(np.dot(x, x)))
 
 
 @dataclass(frozen=True)
@@ -232,7 +238,7 @@ def _symmetry(problem: Problem, modes: np.ndarray) -> str | None:
     kinds = []
     for m in modes:
         mm = problem.mirror(m)
-        kinds.append("symmetric" if np.linalg.norm(mm - m) < np.linalg.norm(mm + m) else "antisymmetric")
+        kinds.append("symmetric" if _norm(mm - m) < _norm(mm + m) else "antisymmetric")
     return "+".join(sorted(set(kinds), reverse=True))
 
 
@@ -242,8 +248,8 @@ def _switch_mode(problem: Problem, modes: np.ndarray) -> np.ndarray:
     if len(modes) == 1 or problem.mirror is None:
         return modes[0]
     sym = np.array([0.5 * (m + problem.mirror(m)) for m in modes])
-    best = sym[np.argmax(np.linalg.norm(sym, axis=1))]
-    best /= np.linalg.norm(best)
+    best = sym[np.argmax(np.sqrt(np.einsum('ij,ij->i', sym, sym)))]
+    best /= _norm(best)
     return best * np.sign(best[np.argmax(np.abs(best))])
 
 
@@ -280,9 +286,9 @@ def _jumps_mirror(problem: Problem, arc: Arc, cur: _Cursor, q: Point) -> bool:
         return False
     a_p = arc.tw * (cur.p.u - problem.mirror(cur.p.u))
     a_q = arc.tw * (q.u - problem.mirror(q.u))
-    n_p, n_q = np.linalg.norm(a_p), np.linalg.norm(a_q)
+    n_p, n_q = _norm(a_p), _norm(a_q)
     cur.asym = max(cur.asym, n_p)
-    if n_p <= _ASYMMETRIC * np.linalg.norm(arc.tw * cur.p.u):
+    if n_p <= _ASYMMETRIC * _norm(arc.tw * cur.p.u):
         return False
     flipped = np.dot(a_p, a_q) < 0 and n_q > 0.5 * n_p and n_p > 1e-2 * cur.asym
     return n_q < 1e-2 * n_p or flipped

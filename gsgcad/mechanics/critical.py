@@ -18,6 +18,7 @@ All searches run on the step's own parameterisation: the equilibrium on the hype
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -29,6 +30,11 @@ _BRACKET_ITER = 4  # Newton iterations allowed for a bracket-narrowing point
 _MAX_REFINE = 60  # Illinois/bisection evaluations per crossing (converges in ~10)
 _SYMMETRIC = 1e-9  # |u − mirror(u)| / |u| below which a step's end states count as mirror-symmetric
 _SECANT_REL = 1e-5  # bracket width, relative to the arc length, where a last secant step is exact
+
+
+def _norm(x: np.ndarray) -> float:
+    """Euclidean norm of a 1-D array (np.linalg.norm's dispatch costs more on short vectors)."""
+    return math.sqrt(float(np.dot(x, x)))
 
 
 @dataclass
@@ -91,7 +97,7 @@ def null_space(p: Point, k: int) -> np.ndarray:
     for _ in range(3):
         if k == 1:  # one vector: normalising is its QR
             X = p.F.solve(X).reshape(n, 1)
-            X /= np.linalg.norm(X)
+            X /= np.sqrt(np.sum(X * X))
         else:
             X, _ = np.linalg.qr(p.F.solve(X).reshape(n, k))
     big = np.argmax(np.abs(X), axis=0)
@@ -170,9 +176,9 @@ def _rayleigh(p: Point, phi: np.ndarray, iterations: int = 2) -> tuple[float, np
     the smallest, so a few steps from the previous point's vector suffice."""
     x = phi
     for _ in range(iterations):
-        phi = x / np.linalg.norm(x)
+        phi = x / _norm(x)
         x = p.F.solve(phi)
-    return 1.0 / float(np.dot(phi, x)), x / np.linalg.norm(x)
+    return 1.0 / float(np.dot(phi, x)), x / _norm(x)
 
 
 def _symmetric_states(arc: Arc, a: Point, b: Point):
@@ -184,8 +190,8 @@ def _symmetric_states(arc: Arc, a: Point, b: Point):
     mirror = arc.p.mirror
     if mirror is None:
         return None
-    size = max(np.linalg.norm(arc.tw * a.u), np.linalg.norm(arc.tw * b.u))
-    if all(np.linalg.norm(arc.tw * (q.u - mirror(q.u))) <= _SYMMETRIC * size for q in (a, b)):
+    size = max(_norm(arc.tw * a.u), _norm(arc.tw * b.u))
+    if all(_norm(arc.tw * (q.u - mirror(q.u))) <= _SYMMETRIC * size for q in (a, b)):
         return SymmetricPart(mirror)
     return None
 
@@ -257,7 +263,7 @@ def _refine_eigen(arc: Arc, base: Point, t: Tangent, a: tuple[float, Point], b: 
 def _kind(base: Point, t: Tangent, pc: Point, modes: np.ndarray) -> str:
     """Limit point if the load does work on a critical mode (φᵀf ≠ 0: λ cannot grow
     through the point), else bifurcation. A limit point is a max if λ was rising."""
-    work = np.max(np.abs(modes @ pc.f)) / np.linalg.norm(pc.f)
+    work = np.max(np.abs(modes @ pc.f)) / _norm(pc.f)
     if work <= _ORTHOGONAL:
         return "bifurcation"
     return "max" if t.lam > 0 else "min"
@@ -359,10 +365,10 @@ def mirror_crossing(arc: Arc, base: Point, t: Tangent, h: float, end: Point, mir
     tw = arc.tw
     ab = tw * (base.u - mirror(base.u))
     ae = tw * (end.u - mirror(end.u))
-    size = np.linalg.norm(tw * base.u)
-    if np.linalg.norm(ab) <= asymmetric * size or np.dot(ab, ae) >= 0.0:
+    size = _norm(tw * base.u)
+    if _norm(ab) <= asymmetric * size or np.dot(ab, ae) >= 0.0:
         return []
-    ref = ab / np.linalg.norm(ab)
+    ref = ab / _norm(ab)
     hc, pc = step_root(arc, base, t, h, end, lambda p: float(np.dot(tw * (p.u - mirror(p.u)), ref)))
     hb = (1.0 - 1e-3) * hc
     pre = _on_step(arc, base, t, hb, (0.0, base), (hc, pc), final=True)
