@@ -8,7 +8,17 @@ from dataclasses import dataclass
 
 from manifold3d import Manifold
 
+from gsgcad.geometry.gripper import WELD
 from gsgcad.molds.features import Channel
+
+
+def welded(solid: Manifold) -> Manifold:
+    """A mold piece with its edges shorter than WELD collapsed, as every kernel part is. The cuts
+    leave slivers where three surfaces meet almost at one point (a runner's wall, a finger's skin
+    and the seam between two fingers): two vertices microns apart, which float32 STL coordinates
+    merge (open edges), and which the union of touching pieces in the cavity check resolves into
+    zero-volume bodies that can open the closed mold (a 2661 % cavity error on a 5-finger spec)."""
+    return solid.simplify(WELD)
 
 
 @dataclass(frozen=True)

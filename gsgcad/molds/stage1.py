@@ -33,7 +33,7 @@ from gsgcad.geometry.primitives import cylinder, radial_strip, revolve
 from gsgcad.geometry.profile import palm_meridian
 from gsgcad.molds.features import (BOLT_HOLE, KEY_AZIMUTHS, Channel, bolt_holes, block, gate_size, key_pair,
                                    keys_on_plane, layout, polar, radial_gate, ring_runner, runner_radius, union)
-from gsgcad.molds.stage import Piece, Stage
+from gsgcad.molds.stage import Piece, Stage, welded
 from gsgcad.spec import GripperSpec
 
 MIN_CORE = 0.8  # thinnest printable core, mm (two 0.4 mm FDM perimeters)
@@ -120,8 +120,8 @@ def stage1(spec: GripperSpec) -> Stage:
         sub[-1].append(sock)
     done = {k: (s + union(add[k])) - union(sub[k]) for k, s in solids.items()}
 
-    pieces = (Piece("core", done["core"], (0, 0, 1), 1), Piece("base", done["base"], (0, 0, -1), 2),
-              Piece("outer_a", done[+1], (0, 1, 0), 3), Piece("outer_b", done[-1], (0, -1, 0), 4))
+    pieces = (Piece("core", welded(done["core"]), (0, 0, 1), 1), Piece("base", welded(done["base"]), (0, 0, -1), 2),
+              Piece("outer_a", welded(done[+1]), (0, 1, 0), 3), Piece("outer_b", welded(done[-1]), (0, -1, 0), 4))
     return Stage(number=1, casts="palm", material=p.material, part=part, cast=cast, inserts=(),
                  pieces=pieces, vents=vents, runner=runner, up=+1, fill_level=z_top, envelope=envelope,
                  through=through)

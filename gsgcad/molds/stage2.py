@@ -36,7 +36,7 @@ from gsgcad.geometry.palm import finger_azimuths, palm, segments
 from gsgcad.geometry.primitives import radial_strip, sector
 from gsgcad.geometry.profile import finger_centreline, palm_meridian
 from gsgcad.molds.features import Channel, block, bolt_holes, keys_on_plane, layout, solid_cylinder, union
-from gsgcad.molds.stage import Piece, Stage
+from gsgcad.molds.stage import Piece, Stage, welded
 from gsgcad.molds.stage1 import below_mid_surface
 from gsgcad.spec import GripperSpec
 
@@ -162,8 +162,8 @@ def stage2(spec: GripperSpec) -> Stage:
     keys = keys_on_plane(spec, lay, z_cs)
     shell = shell + union(k for k, _ in keys)
     collar = collar - union(s for _, s in keys)
-    pieces = (Piece("collar", collar, (0, 0, 1), 1), Piece("shell", shell, (0, 0, -1), 2),
-              Piece("core", core, (0, 0, -1), 3, release="flex"))
+    pieces = (Piece("collar", welded(collar), (0, 0, 1), 1), Piece("shell", welded(shell), (0, 0, -1), 2),
+              Piece("core", welded(core), (0, 0, -1), 3, release="flex"))
     return Stage(number=2, casts="fingers", material=f.material, part=part, cast=cast,
                  inserts=(("palm", insert),), pieces=pieces, vents=(), runner=runner, up=-1,
                  fill_level=z_bot, envelope=block(lay, z_bot, z_top), through=holes)

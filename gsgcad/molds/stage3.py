@@ -26,7 +26,7 @@ from gsgcad.geometry.palm import palm, segments
 from gsgcad.geometry.profile import palm_meridian
 from gsgcad.geometry.ring import ring
 from gsgcad.molds.features import block, bolt_holes, keys_on_plane, layout, solid_cylinder, union
-from gsgcad.molds.stage import Piece, Stage
+from gsgcad.molds.stage import Piece, Stage, welded
 from gsgcad.spec import GripperSpec
 
 
@@ -61,7 +61,7 @@ def stage3(spec: GripperSpec) -> Stage:
     plate = plate - union(s for _, s in keys)
     return Stage(number=3, casts="cap", material=c.material, part=part, cast=part,
                  inserts=(("gripper", gripper), ("ring", ring(spec))),
-                 pieces=(Piece("plate", plate, (0, 0, 1), 1), Piece("collar", collar, (0, 0, -1), 2)),
+                 pieces=(Piece("plate", welded(plate), (0, 0, 1), 1), Piece("collar", welded(collar), (0, 0, -1), 2)),
                  vents=(), runner=None, up=-1, fill_level=H,
                  envelope=block(lay, z_low, z_high), through=holes)
 
