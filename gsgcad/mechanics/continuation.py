@@ -62,8 +62,9 @@ class Problem:
     corrector(arc, base, t, h, u_guess, λ_guess, tol, max_iter, project) -> Point | None: an optional
         compiled equivalent of ``Arc.correct``'s Newton loop (it adds its factorisations to
         ``arc.factorizations``); NotImplemented hands the step back to the Python loop.
-    refine: how a single eigenvalue crossing is located: "det" (Illinois on det K) or "eigen"
-        (secant on the crossing eigenvalue, symmetric states kept symmetric; ``critical``).
+    refine: how a single eigenvalue crossing is located: "det" (Illinois on det K, with
+        bisection where it stalls) or "secant" (``critical._refine_secant``: index-sided
+        secant on det K, symmetric paths solved among symmetric states).
     """
 
     n: int

@@ -170,17 +170,6 @@ def _refine_one(arc: Arc, base: Point, t: Tangent, a: tuple[float, Point], b: tu
     return Crossing(hc, pc, _kind(base, t, pc, modes), modes, (a[1].neg, b[1].neg), bool(refined))
 
 
-def _rayleigh(p: Point, phi: np.ndarray, iterations: int = 2) -> tuple[float, np.ndarray]:
-    """The eigenvalue of p's tangent nearest zero and its unit eigenvector: inverse iteration
-    from φ and the Rayleigh quotient 1/(φᵀK⁻¹φ). Near a crossing that eigenvalue is by far
-    the smallest, so a few steps from the previous point's vector suffice."""
-    x = phi
-    for _ in range(iterations):
-        phi = x / _norm(x)
-        x = p.F.solve(phi)
-    return 1.0 / float(np.dot(phi, x)), x / _norm(x)
-
-
 def _symmetric_states(arc: Arc, a: Point, b: Point):
     """The projection onto mirror-symmetric states if the step's ends a and b are symmetric
     (the primary path of a symmetric structure), else None. The corrector restricted to
@@ -207,39 +196,34 @@ class SymmetricPart:
         return 0.5 * (v + self.mirror(v))
 
 
-def _refine_eigen(arc: Arc, base: Point, t: Tangent, a: tuple[float, Point], b: tuple[float, Point],
-                  s0: float) -> Crossing | tuple[float, Point]:
+def _refine_secant(arc: Arc, base: Point, t: Tangent, a: tuple[float, Point], b: tuple[float, Point],
+                   s0: float) -> Crossing | tuple[float, Point]:
     """Locate one eigenvalue crossing (index change of one) between brackets a and b to the
-    solver tolerance: the secant method, safeguarded by the bracket (Illinois), on the
-    crossing eigenvalue itself (``_rayleigh``), which is nearly linear along the path
-    (det K, the product of all eigenvalues, is not on a fine mesh). Every point is a
-    corrector solution on the step's hyperplane family; on a symmetric path it is solved
-    among symmetric states (``_symmetric_states``), so Newton converges quadratically up to
-    a symmetry-breaking bifurcation itself. Stops when the secant's update is below
-    the tolerance (relative to the arc length) and solves that last point to full tolerance.
-    Returns (h, point) instead if a point shows a hidden second crossing (as _refine_one).
-    Which side of the crossing a point is on is read off its index (exact); the eigenvalue
-    estimate only gives the secant its magnitudes."""
+    solver tolerance: the secant method on det K, safeguarded by the bracket (Illinois).
+    Every point is a corrector solution on the step's hyperplane family; on a symmetric path
+    it is solved among symmetric states (``_symmetric_states``), so Newton converges
+    quadratically up to a symmetry-breaking bifurcation itself instead of stalling (or
+    jumping onto the crossing branch) next to it. Which side of the crossing a point lies on
+    is read off its index (exact for a symmetric K); det K gives the secant its magnitudes.
+    A point need only be as precise as the estimate it tests is likely to be (the secant's
+    last move), so each gains about three digits. Stops when the bracket or the secant's move
+    is below the tolerance relative to the arc length, and solves that last point to full
+    tolerance. Returns (h, point) instead if a point shows a hidden second crossing (as
+    _refine_one does)."""
     keep = _symmetric_states(arc, a[1], b[1])
-    fb, phi = _rayleigh(b[1], np.random.default_rng(0).standard_normal(base.u.size), 6)
-    fa, _ = _rayleigh(a[1], phi, 3)
-    # the sides are the index's (exact); the estimate gives the magnitude, signed by side
-    fa, fb = abs(fa), -abs(fb)
+    ref = base.F.logdet
+    fa, fb = abs(_det(a[1], ref)), -abs(_det(b[1], ref))
     side = 0
     last = hc = None
     refined = False
     for _ in range(_MAX_REFINE):
         width = b[0] - a[0]
         scale = s0 + 0.5 * (a[0] + b[0])
-        h = (a[0] * fb - b[0] * fa) / (fb - fa)
+        h = (a[0] * fb - b[0] * fa) / (fb - fa) if np.isfinite(fb - fa) and fb != fa else 0.5 * (a[0] + b[0])
         h = min(max(h, a[0] + 1e-3 * width), b[0] - 1e-3 * width)
-        # converged: the bracket, or the secant's last move, below the tolerance relative to
-        # the arc length (the final point is then solved to full tolerance)
         if width <= arc.tol * scale or (last is not None and abs(h - last) <= arc.tol * scale):
             hc, refined = h, True
             break
-        # a point need only be as precise as the estimate is likely to be (its last move):
-        # the secant then gains about three digits per point
         spread = width if last is None else min(width, abs(h - last))
         last = h
         h, m = _near(lambda x: _on_step(arc, base, t, x, a, b, project=keep, spread=spread), h, a, b)
@@ -247,17 +231,17 @@ def _refine_eigen(arc: Arc, base: Point, t: Tangent, a: tuple[float, Point], b: 
             break
         if m.neg not in (a[1].neg, b[1].neg):
             return h, m
-        fm, phi = _rayleigh(m, phi)
         first = m.neg == a[1].neg
-        a, fa, b, fb, side = _illinois(a, fa, b, fb, side, (h, m), abs(fm) if first else -abs(fm), first)
+        fm = abs(_det(m, ref))
+        a, fa, b, fb, side = _illinois(a, fa, b, fb, side, (h, m), fm if first else -fm, first)
     if hc is None:  # the corrector gave up inside the bracket: its secant root, on the chord
-        fa, fb = abs(_rayleigh(a[1], phi)[0]), -abs(_rayleigh(b[1], phi)[0])
+        fa, fb = abs(_det(a[1], ref)), -abs(_det(b[1], ref))
         hc = (a[0] * fb - b[0] * fa) / (fb - fa)
         refined = b[0] - a[0] <= _SECANT_REL * (s0 + hc)
     pc = _on_step(arc, base, t, hc, a, b, final=True, project=keep) or _chord(arc, a, b, hc)
-    mode = _rayleigh(pc, phi, 3)[1]
-    mode = (mode * np.sign(mode[np.argmax(np.abs(mode))]))[None, :]
-    return Crossing(hc, pc, _kind(base, t, pc, mode), mode, (a[1].neg, b[1].neg), bool(refined))
+    # an exactly singular K (the chord point hit the root): its mode from the nearer bracket end
+    modes = null_space(pc if not pc.F.singular else (a if hc - a[0] < b[0] - hc else b)[1], 1)
+    return Crossing(hc, pc, _kind(base, t, pc, modes), modes, (a[1].neg, b[1].neg), bool(refined))
 
 
 def _kind(base: Point, t: Tangent, pc: Point, modes: np.ndarray) -> str:
@@ -284,8 +268,8 @@ def crossings(arc: Arc, base: Point, t: Tangent, h: float, end: Point, s0: float
         if jumps > 1 and b[0] - a[0] > 1e3 * arc.tol * (s0 + hm):
             m = _on_step(arc, base, t, hm, a, b)
         if jumps == 1 or m is None or m.neg in (a[1].neg, b[1].neg) and b[0] - a[0] < 1e-3 * h:
-            if jumps == 1 and arc.p.refine == "eigen":
-                c = _refine_eigen(arc, base, t, a, b, s0)
+            if jumps == 1 and arc.p.refine == "secant":
+                c = _refine_secant(arc, base, t, a, b, s0)
             else:
                 c = _refine_one(arc, base, t, a, b, s0)  # one crossing, or coincident ones
             if isinstance(c, Crossing):

@@ -298,7 +298,7 @@ class FrameModel:
             symmetric=self.symmetric,
             tol_scale=tol_scale,
             corrector=self._correct_compiled if self.sym_kl is not None else None,
-            refine="eigen",
+            refine="secant",
         )
 
 
