@@ -12,6 +12,8 @@ Run:  .venv/bin/pip install -e ".[bench]"  (OpenSeesPy needs libblas3/liblapack3
       .venv/bin/python benchmarks/bench_frame.py [--repeat 7]
 Prints medians (seconds) and the ratio; machine noise is large on 2 shared cores, so the
 ratio of medians measured back to back is the number to read, not the absolute times.
+The first call of a process (imports, and numba's kernels: compiled once per install, ~2 s, then
+loaded from the on-disk cache) is reported separately and not part of the medians.
 """
 
 from __future__ import annotations
@@ -86,9 +88,12 @@ def main() -> None:
 
     print(f"{'elements':>8} {'gsgcad s':>10} {'opensees s':>11} {'ratio':>7} {'ds':>5}"
           f" {'gsgcad F_c':>11} {'ops F_top':>10} {'gsgcad F_min':>12} {'ops F_min':>10} {'steps':>6} {'factor':>6}")
-    for n in args.sizes:
+    for i, n in enumerate(args.sizes):
         case = cosine_beam(n)
-        analyze_frame(case)  # warm-up (imports, caches)
+        t = time.perf_counter()
+        analyze_frame(case)  # warm-up (imports; numba's compiled kernels loaded from its cache, or compiled)
+        if i == 0:
+            first_call = time.perf_counter() - t
         rep = args.repeat if n <= 128 else 1
         t_g, ans = _median(lambda: analyze_frame(case), rep)
         first = min(ans["limit_points"] + ans["bifurcations"], key=lambda c: abs(c["displacement"]))
@@ -107,6 +112,8 @@ def main() -> None:
                 used = "n/a"
         print(f"{n:>8} {t_g:>10.4f} {t_o:>11.4f} {t_o / t_g:>7.2f} {used:>5} {first['load_factor']:>11.6f}"
               f" {o_top:>10.6f} {g_min:>12.6f} {o_min:>10.6f} {ans['model']['steps']:>6} {ans['model']['factorizations']:>6}")
+    print(f"first call (imports, numba kernels from the on-disk cache or compiled if none): {first_call:.2f} s,"
+          " excluded from the medians")
     print("factor: gsgcad's factorisations of the tangent (each one an assembly and an LU) for the whole path.")
     print("F_c: gsgcad's refined first critical load of the perfect arch (antisymmetric bifurcation);"
           " ops F_top: OpenSeesPy's largest sampled load of the seeded arch (0.3-0.6 % lower by"

@@ -160,7 +160,6 @@ def _refine_one(arc: Arc, base: Point, t: Tangent, a: tuple[float, Point], b: tu
             break
         if single and m.neg not in (a[1].neg, b[1].neg):
             return h, m
-        slow = 0 if max(h - a[0], b[0] - h) <= 0.5 * width or not secant else slow + 1
         a, fa, b, fb, side = _illinois(a, fa, b, fb, side, (h, m), _det(m, ref), m.neg == a[1].neg)
     fa, fb = _det(a[1], ref), _det(b[1], ref)  # true values (Illinois scaled them)
     secant = single and np.isfinite(fb - fa) and fb != fa
@@ -216,16 +215,23 @@ def _refine_secant(arc: Arc, base: Point, t: Tangent, a: tuple[float, Point], b:
     side = 0
     last = hc = None
     refined = False
+    slow, moved = 0, np.inf  # consecutive secant moves that did not halve; the last move
     for _ in range(_MAX_REFINE):
         width = b[0] - a[0]
         scale = s0 + 0.5 * (a[0] + b[0])
-        h = (a[0] * fb - b[0] * fa) / (fb - fa) if np.isfinite(fb - fa) and fb != fa else 0.5 * (a[0] + b[0])
+        # secant unless it stalls (det K is far from linear across a wide bracket when many
+        # eigenvalues move: a fine mesh): then bisect, which halves the bracket for sure
+        secant = np.isfinite(fb - fa) and fb != fa and slow < 2
+        h = (a[0] * fb - b[0] * fa) / (fb - fa) if secant else 0.5 * (a[0] + b[0])
         h = min(max(h, a[0] + 1e-3 * width), b[0] - 1e-3 * width)
-        if width <= arc.tol * scale or (last is not None and abs(h - last) <= arc.tol * scale):
+        if width <= arc.tol * scale or (secant and last is not None and abs(h - last) <= arc.tol * scale):
             hc, refined = h, True
             break
-        spread = width if last is None else min(width, abs(h - last))
-        last = h
+        spread = width if last is None or not secant else min(width, abs(h - last))
+        # stalling: a secant move that is not under half the one before
+        slow = slow + 1 if secant and spread > 0.5 * moved else 0
+        moved = spread if secant else np.inf
+        last = h if secant else None
         h, m = _near(lambda x: _on_step(arc, base, t, x, a, b, project=keep, spread=spread), h, a, b)
         if m is None:
             break
