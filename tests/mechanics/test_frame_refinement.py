@@ -45,3 +45,18 @@ def test_symmetry_breaking_bifurcations_meet_their_defining_equations():
         # to 1e-9 of the path's load scale (the solver's tolerance is 1e-10 in its own
         # dimensionless units): relative to λ itself would ask more of points near zero load
         assert c.lam == pytest.approx(x[-1], rel=0.0, abs=1e-9 * peak)
+
+
+def test_fine_meshes_refine_the_first_bifurcation_and_converge_as_h_squared():
+    """Up to 2,000 elements (6,000 dofs, det K far from linear across a step) the first
+    bifurcation is refined, and its load converges as n⁻² (differences falling 4× per
+    halving): a refinement that gave up would leave a bracket-sized error instead."""
+    from gsgcad.mechanics import analyze_frame
+
+    lam = []
+    for n in (500, 1000, 2000):
+        first = analyze_frame(cosine_beam(n))["primary"]["bifurcations"][0]
+        assert first["refined"] and first["mode"] == "antisymmetric"
+        lam.append(first["load_factor"])
+    d = -np.diff(lam)
+    assert np.all(d > 0) and d[0] / d[1] == pytest.approx(4.0, rel=0.2)
