@@ -54,6 +54,7 @@ from gsgcad.spec import GripperSpec
 
 # scene-object metrics the optimiser can bound: holding force (N) and its ratio to the weight
 HOLD_METRICS = ("holding_force_N", "safety_factor")
+ELASTIC = "@elastic"  # suffix of a metric's part that scales with the modulus (solve-internal keys)
 BRANCHES = ("deflection", "escape", "snap")  # which term of the cage's max/min gives the moment
 
 
@@ -76,6 +77,7 @@ class GraspLin:
     at: tuple[float, ...] = ()                 # the design (mm) the closure was made at ...
     slope: tuple[tuple[float, ...], ...] = ()  # ... and the fitted d(C, d, e)/dx there (per mm)
     min_opening: float = 0.0                   # rad: the fingers' smallest opening that admits it
+    elastic: float = 0.0                       # the modulus-proportional fraction of the binding moment
 
     def params(self, nv: int) -> list[float]:
         """The NLP parameters of this grasp (`n_params(nv)` numbers): C, d, e, one weight per branch,
@@ -130,10 +132,20 @@ def model_drive(spec: GripperSpec, k_apex: float, stroke: float, theta: float, f
 
 def linearise(spec: GripperSpec, obj_name: str, drive: FingerDrive) -> GraspLin:
     """Close the gripper on the scene object with `drive` and solve the real force balance once:
-    the holding force and the frozen closure of the closed form (module docstring)."""
+    the holding force and the frozen closure of the closed form (module docstring). An object the
+    drive's opening does not admit holds 0 N (`value`); its closure is then the one at the smallest
+    admitting opening (`min_opening`, set), so the model keeps a slope towards admitting it."""
     obj = next(o for o in spec.scene.objects if o.name == obj_name)
     weight = obj.mass_g / 1000 * G
     closure = close_on(spec, solid(spec, obj), math.radians(drive.opening_deg))
+    admitted = closure.refused is None
+    border = 0.0
+    if not admitted:
+        # too narrow an opening: the holding force is zero here, but the closure a wider opening
+        # admits (the same contacts: the fingers swing in until they touch) is the model the solve
+        # needs to see its way back, with the opening bounded below by where that begins
+        border = min_opening(spec, obj_name, math.radians(drive.opening_deg))
+        closure = close_on(spec, solid(spec, obj), border)
     if closure.refused or not (closure.caged or any(c.body >= 0 for c in closure.contacts)):
         return GraspLin(0.0, 0.0, 0.0, 0.0, "deflection", weight, None)
     vac = spec.scene.vacuum_kPa
@@ -147,7 +159,9 @@ def linearise(spec: GripperSpec, obj_name: str, drive: FingerDrive) -> GraspLin:
     if closure.caged and k * d < min(k * e, snap):
         branch = "escape" if k * e <= snap else "snap"
     mode = "cage" if closure.caged else "grasp"
-    return GraspLin(hold, hold / limits[i] if limits[i] > 0 else 0.0, d, e, branch, weight, mode)
+    moment = {"deflection": k * d, "escape": k * e, "snap": snap}[branch]
+    return GraspLin(hold if admitted else 0.0, hold / limits[i] if limits[i] > 0 else 0.0, d, e, branch, weight, mode,
+                    min_opening=border, elastic=moment / limits[i] if limits[i] > 0 else 0.0)
 
 
 FIT_SPAN = 0.25  # half-width of the closure fit's sample box, a fraction of each variable's range: the
@@ -182,8 +196,9 @@ def fit(spec_at, names: list[str], x: np.ndarray, lo: np.ndarray, hi: np.ndarray
     slope = np.zeros((3, nv))
     if len(rows) >= nv:
         slope = np.linalg.lstsq(np.array(rows), np.array(vals), rcond=None)[0].T
-    return replace(lin, at=tuple(map(float, x)), slope=tuple(tuple(map(float, r)) for r in slope),
-                   min_opening=min_opening(spec_at(dict(zip(names, map(float, x)))), obj_name, math.radians(drive.opening_deg)))
+    border = lin.min_opening or min_opening(spec_at(dict(zip(names, map(float, x)))), obj_name,
+                                            math.radians(drive.opening_deg))
+    return replace(lin, at=tuple(map(float, x)), slope=tuple(tuple(map(float, r)) for r in slope), min_opening=border)
 
 
 OPENING_BISECTIONS = 12  # the smallest admitting opening to 1/4096 of the bracket (0.01° here)
@@ -214,5 +229,6 @@ def min_opening(spec: GripperSpec, obj_name: str, opening: float) -> float:
 
 def value(name: str, lin: GraspLin) -> float:
     """The metric `name` (holding_force_N.<obj> in N, or safety_factor.<obj>) of a linearisation."""
-    metric, _ = split(name)
-    return lin.value if metric == "holding_force_N" else lin.value / lin.weight
+    metric, _ = split(name.removesuffix(ELASTIC))
+    h = lin.value * (lin.elastic if name.endswith(ELASTIC) else 1.0)
+    return h if metric == "holding_force_N" else h / lin.weight

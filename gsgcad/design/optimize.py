@@ -66,6 +66,7 @@ class Verified:
     error: float                           # largest estimated discretisation error (relative)
     runs: list[LevelRun]
     models: list[dict]
+    corners: list[dict] = field(default_factory=list)  # each analysis's metrics (nominal modulus), runs' order
 
 
 @dataclass
@@ -147,7 +148,7 @@ def verify(run: Run, spec: GripperSpec, values: dict[str, float]) -> Verified:
     linear-elastic model), and the analysis's grasp of every object a target names."""
     tol = run.model.solver.verify_tolerance
     pressure = "pressure" in needed(run)
-    runs, models, worst, err = [], [], {}, 0.0
+    runs, models, worst, err, per_corner = [], [], {}, 0.0, []
     e_rel = run.model.robust.get("E_rel", 0.0)
     nominal = None
     for off in [{}] + [c for c in corners(run) if c]:
@@ -157,6 +158,7 @@ def verify(run: Run, spec: GripperSpec, values: dict[str, float]) -> Verified:
         models.append(model)
         err = max(err, model["discretisation_rel_error"] or 0.0)
         metrics = dict(r.metrics) | _objects(run, s, r, 1.0)
+        per_corner.append(metrics)
         softer_stiffer = {side: _objects(run, s, r, f) for side, f in (("min", 1 - e_rel), ("max", 1 + e_rel))} \
             if e_rel and grasped(run) else {}
         if nominal is None:
@@ -175,7 +177,7 @@ def verify(run: Run, spec: GripperSpec, values: dict[str, float]) -> Verified:
                     worst[key] = None
                 elif key not in worst or (worst[key] is not None and (v < worst[key] if side == "min" else v > worst[key])):
                     worst[key] = v
-    return Verified(nominal, worst, err, runs, models)
+    return Verified(nominal, worst, err, runs, models, per_corner)
 
 
 def misses(run: Run, ver: Verified) -> list[str]:
@@ -226,16 +228,16 @@ def optimize(run: Run) -> Outcome:
     x, gp, guesses = _start(run, lay)
     x_start = dict(zip(names, map(float, x)))
     baseline = verify(run, run.base, {p: spec_value(run.base, p) for p in names})
-    bias: dict[str, float] = {}
+    bias: dict = {}  # target -> correction (verified − model), (target, corner) -> a corner's own
     first: dict[str, str] = {}
     rounds: list[tuple[int, SolveResult]] = []
     cache: list[Sand] = []
     if corners(run) != [{}]:
         # the nominal design first: the box's corners are traced (and followed) from a design
         # that meets the targets, where they have the points the targets are read at
-        _, guesses, first, x = _local(run, lay, guesses, first, x, bias, 0, rounds, cache, robust=False)
+        _, guesses, first, x, _ = _local(run, lay, guesses, first, x, bias, 0, rounds, cache, robust=False)
     for rnd in range(MAX_ROUNDS):
-        res, guesses, first, x = _local(run, lay, guesses, first, x, bias, rnd, rounds, cache)
+        res, guesses, first, x, at_corners = _local(run, lay, guesses, first, x, bias, rnd, rounds, cache)
         values = dict(zip(names, map(float, x)))
         try:
             spec = apply(run.base, values)
@@ -254,6 +256,14 @@ def optimize(run: Run) -> Outcome:
                 if split(name)[0] in HOLD_METRICS and opt.metrics[name] == 0.0 < model[name]:
                     continue  # refused there (the opening bias below moves it), not a smooth offset
                 bias[name] = opt.metrics[name] - model[name]
+        # and each corner's own (same corner order in the solve and the verification)
+        if at_corners and len(res.corner_metrics) == len(opt.corners):
+            for ci in range(1, len(opt.corners)):
+                cm = res.corner_metrics[ci] | _grasp_part(at_corners[ci], lay)
+                for name in run.targets:
+                    v = opt.corners[ci].get(name)
+                    if name in cm and v is not None and not (split(name)[0] in HOLD_METRICS and v == 0.0 < cm[name]):
+                        bias[(name, ci)] = v - cm[name]
         if grasped(run) and opt.metrics.get("finger_opening_deg") and "finger_opening_deg" in model:
             bias[OPEN_BIAS] = math.radians(opt.metrics["finger_opening_deg"] - model["finger_opening_deg"])
     raise AnalysisError(f"{run.source}: targets cannot be met: " + "; ".join(missed))
@@ -308,7 +318,7 @@ def _local(run, lay, guesses, first, x, bias, rnd, rounds, cache, robust=True):
             radius *= 0.5
             if radius < MIN_TRUST:
                 break
-    return accepted, guesses, first, x
+    return accepted, guesses, first, x, at_corners
 
 
 def _sand(run, lay, guesses, robust, cache: list) -> Sand:

@@ -101,7 +101,8 @@ def report_text(out: Outcome) -> str:
     for p, (lo, hi) in run.variables.items():
         base = spec_value(run.base, p)
         L.append(f"| `{p}` | [{lo:g}, {hi:g}] | {base:.4g} | {out.x_start[p]:.4g} | {out.x[p]:.4g} |")
-    idle = [p for p in run.variables if p.removeprefix("palm.") not in PALM_FIELDS]
+    # the grasp's closure depends on every dimension (joint and fingers too): nothing is idle then
+    idle = [] if grasped(run) else [p for p in run.variables if p.removeprefix("palm.") not in PALM_FIELDS]
     if idle:
         L += ["", "No metric of the arch model depends on " + ", ".join(f"`{p}`" for p in idle) +
               " (the arch is the palm's section): only the spec's rules and the start move "

@@ -38,7 +38,7 @@ import numpy as np
 
 from gsgcad.analysis.grasp import G
 from gsgcad.design.arch_casadi import PALM_FIELDS, ArchLayout, palm_vector, residual
-from gsgcad.design.grasp_model import HOLD_METRICS, drive_terms, holding, n_params, split
+from gsgcad.design.grasp_model import ELASTIC, HOLD_METRICS, drive_terms, holding, n_params, split
 from gsgcad.design.run import WALLS, Run, spec_value
 from gsgcad.design.warm import Guess, opening_role
 
@@ -61,8 +61,8 @@ METRIC_ROLES = {
     "safety_factor": ("point", ("opening", "open", "linear")),
 }
 FORCE_LIKE = {"opening_force_N", "trigger_force_N", "opening_pressure_kPa", "closing_pressure_kPa"}
-# a holding force's elastic part scales with the modulus and its vacuum part does not, so the solve
-# bounds its spread by the force-like one (conservative); the verification applies it exactly
+# a holding force's elastic part scales with the modulus and its vacuum part does not: the solve
+# spreads that part only (`ELASTIC` keys), the GP start conservatively the whole
 PENALTY = 100.0   # weight of a normalised target violation against the normalised objective
 RULE_GAP = 1e-3   # mm kept between the optimum and a spec rule's limit (strict inequalities)
 REGULARISE = 1e-6  # pulls variables no metric depends on to their start (a unique optimum)
@@ -101,6 +101,12 @@ def _used(run: Run) -> list[str]:
 def grasped(run: Run) -> list[str]:
     """The scene objects whose metrics the run's targets or objective use, sorted."""
     return sorted({split(n)[1] for n in _used(run) if split(n)[0] in HOLD_METRICS})
+
+
+def corner_bias(bias: dict, name: str, ci: int) -> float:
+    """The correction of target `name` at corner ci: its own (key (name, ci)) if the verification
+    gave one, else the nominal design's (key name), else 0."""
+    return bias.get((name, ci), bias.get(name, 0.0))
 
 
 def spread(value, e_rel: float, side: str):
@@ -183,7 +189,9 @@ class Sand:
         s = ca.SX.sym("s", nv)
         x = ca.DM(self.lo) + ca.DM(self.hi - self.lo) * s
         s_ref = ca.SX.sym("s_ref", nv)
-        bias = {n: ca.SX.sym(f"bias_{n}") for n in self.run.targets}
+        # the verification's correction of each target at each corner (the coarser arch's error
+        # differs between the corners of a box: thin walls converge slower)
+        bias = {(n, ci): ca.SX.sym(f"bias_{n}_{ci}") for n in self.run.targets for ci in range(len(self.corners))}
         open_bias = ca.SX.sym("bias_opening")  # rad: the verified finger opening minus the solve's
         w0 = {pk: ca.SX.sym(f"w0_{pk[0]}_{pk[1]}", (lay.S if sym else lay.T).shape[1])
               for pk, sym in self.symmetric.items()}
@@ -264,8 +272,8 @@ class Sand:
                 slacks.append(sl)
                 self.slack_names.append((name, side))
                 scale = max(abs(bound), 1e-9)
-                for m in metrics_by_corner:
-                    val = self._worst(name, m[name], side) + bias[name]
+                for ci, m in enumerate(metrics_by_corner):
+                    val = self._worst(name, m, side) + bias[(name, ci)]
                     g.append((val - bound) / scale + (sl if side == "min" else -sl))
                     lbg.append(0.0 if side == "min" else -np.inf)
                     ubg.append(np.inf if side == "min" else 0.0)
@@ -285,7 +293,7 @@ class Sand:
         self.n_slack = len(slacks)
         nominal = metrics_by_corner[0]
         z = ca.vertcat(*blocks)
-        pvec = ca.vertcat(s_ref, *[bias[n] for n in self.run.targets], open_bias, *[w0[k] for k in sorted(w0)],
+        pvec = ca.vertcat(s_ref, *[bias[k] for k in self._bias_keys()], open_bias, *[w0[k] for k in sorted(w0)],
                           *[sel[p] for p in self.sel_paths], *[closure[k] for k in sorted(closure)])
         self.closure_keys = sorted(closure)
         self.w0_keys = sorted(w0)
@@ -340,9 +348,10 @@ class Sand:
         for o in self.objects:
             xc = [x[i] + off.get(n, 0.0) for i, n in enumerate(self.names)]
             h = holding(closure[(ci, o)], k, v, snap, base.scene.vacuum_kPa, xc)
+            h_el = h - holding(closure[(ci, o)], k, v, snap, base.scene.vacuum_kPa, xc, e_factor=0.0)
             weight = next(obj.mass_g for obj in base.scene.objects if obj.name == o) / 1000 * G
-            out[f"holding_force_N.{o}"] = h
-            out[f"safety_factor.{o}"] = h / weight
+            out[f"holding_force_N.{o}"], out[f"holding_force_N.{o}{ELASTIC}"] = h, h_el
+            out[f"safety_factor.{o}"], out[f"safety_factor.{o}{ELASTIC}"] = h / weight, h_el / weight
         return out
 
     def _metrics(self, lam_of, travel, sel, state_of) -> dict:
@@ -365,9 +374,13 @@ class Sand:
                     out["closing_pressure_kPa"] = lam_of[(path, "trigger")]
         return out
 
-    def _worst(self, name, value, side):
-        """A force-like metric at the corner of the modulus spread that is worst for `side`."""
-        if scales_with_modulus(name) and self.e_rel:
+    def _worst(self, name, m, side):
+        """Metric `name` of the metrics `m` at the end of the modulus spread that is worst for `side`."""
+        value = m[name]
+        if self.e_rel and split(name)[0] in HOLD_METRICS:
+            # only the holding force's elastic part (N, `@elastic`) scales with the modulus: exact
+            return value + (-self.e_rel if side == "min" else self.e_rel) * m[name + ELASTIC]
+        if name in FORCE_LIKE and self.e_rel:
             # the spread moves a value away from zero or towards it: the worst of the two ends
             return spread(value, self.e_rel, side)
         return value
@@ -411,7 +424,7 @@ class Sand:
         # rules that no variable moves hold at the base (a valid spec) and stay out of the NLP
         return [ca.SX(e) for e in out if isinstance(e, ca.SX) and not e.is_constant()]
 
-    def merit(self, metrics: list[dict[str, float]], x: np.ndarray, bias: dict[str, float]) -> float:
+    def merit(self, metrics: list[dict[str, float]], x: np.ndarray, bias: dict) -> float:
         """The solve's objective (normalised) plus PENALTY × the normalised target violations, for
         the metrics of the nominal design and of each corner: what a trust-region step must improve."""
         ob = self.run.model.objective
@@ -424,11 +437,14 @@ class Sand:
                 if bound is None:
                     continue
                 short = max((bound - v if side == "min" else v - bound) / max(abs(bound), 1e-9) for v in
-                            (self._worst(name, m[name], side) + bias.get(name, 0.0) for m in metrics))
+                            (self._worst(name, m, side) + corner_bias(bias, name, ci) for ci, m in enumerate(metrics)))
                 total += PENALTY * max(short, 0.0)
         return total
 
     # --- helpers ------------------------------------------------------------------------------
+    def _bias_keys(self) -> list[tuple[str, int]]:
+        return [(n, ci) for n in self.run.targets for ci in range(len(self.corners))]
+
     def _start(self) -> np.ndarray:
         return np.clip([spec_value(self.run.base, n) for n in self.names], self.lo, self.hi)
 
@@ -463,14 +479,15 @@ class Sand:
             own = (at_corners or {}).get(ci)
             g = (own if own is not None and "grasp" in own else guesses)["grasp"][o]
             grasps.append(g.params(len(self.names)))
-        p0 = np.concatenate([self._scaled(x), [bias.get(n, 0.0) for n in self.run.targets], [bias.get(OPEN_BIAS, 0.0)]]
+        p0 = np.concatenate([self._scaled(x), [corner_bias(bias, n, ci) for n, ci in self._bias_keys()],
+                             [bias.get(OPEN_BIAS, 0.0)]]
                             + [w0[k] for k in self.w0_keys]
                             + [[1.0 if self.first[p] == "open_limit" else 0.0 for p in self.sel_paths]] + grasps)
         return z0, p0
 
     # --- solving ------------------------------------------------------------------------------
     def solve(self, guesses: dict[str, dict[str, Guess]], x: np.ndarray, radius: float,
-              bias: dict[str, float], at_corners: dict | None = None, first: dict[str, str] | None = None
+              bias: dict, at_corners: dict | None = None, first: dict[str, str] | None = None
               ) -> SolveResult:
         """Solve from `guesses` at design x (mm), the design confined to ±radius (a fraction of
         each variable's range) around x; `bias` is added to the casadi value of each target;

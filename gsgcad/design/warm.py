@@ -29,7 +29,7 @@ import numpy as np
 
 from gsgcad.analysis.palm_arch import TRAVEL, arch_case
 from gsgcad.design.arch_casadi import ArchLayout, linear_state, palm_vector
-from gsgcad.design.grasp_model import HOLD_METRICS, GraspLin, linearise, model_drive
+from gsgcad.design.grasp_model import ELASTIC, HOLD_METRICS, GraspLin, linearise, model_drive
 from gsgcad.design.grasp_model import value as grasp_value
 from gsgcad.errors import AnalysisError
 from gsgcad.mechanics.case import parse_case
@@ -203,5 +203,6 @@ def guess_metrics(guesses: dict, lay: ArchLayout) -> dict[str, float]:
             out["closing_pressure_kPa"] = press["trigger"].lam
     for obj, lin in guesses.get("grasp", {}).items():
         for metric in HOLD_METRICS:
-            out[f"{metric}.{obj}"] = grasp_value(f"{metric}.{obj}", lin)
+            for key in (f"{metric}.{obj}", f"{metric}.{obj}{ELASTIC}"):
+                out[key] = grasp_value(key, lin)
     return out

@@ -61,9 +61,13 @@ def test_min_opening_is_the_admission_border(paper, monkeypatch):
     monkeypatch.setattr(grasp_model, "FAR_OPENING", 0.0)
     th = min_opening(spec, "sphere_30", opening)
     assert 0 < th <= quick < opening  # the early answer is an upper bound of the border: a safe bound
-    assert linearise(spec, "sphere_30", replace(drive, opening_deg=math.degrees(quick))).mode is not None
-    assert linearise(spec, "sphere_30", replace(drive, opening_deg=math.degrees(th) * 1.001)).mode is not None
-    assert linearise(spec, "sphere_30", replace(drive, opening_deg=math.degrees(th) * 0.999)).mode is None
+    assert linearise(spec, "sphere_30", replace(drive, opening_deg=math.degrees(quick))).value > 0
+    assert linearise(spec, "sphere_30", replace(drive, opening_deg=math.degrees(th) * 1.001)).value > 0
+    # below the border it holds nothing, yet keeps the closure of the border's opening as its model
+    below = linearise(spec, "sphere_30", replace(drive, opening_deg=math.degrees(th) * 0.999))
+    at = linearise(spec, "sphere_30", replace(drive, opening_deg=math.degrees(th) * 1.001))
+    assert below.value == 0.0 and below.min_opening == pytest.approx(th, rel=1e-3)
+    assert below.per_moment == pytest.approx(at.per_moment, rel=1e-2) and below.mode == at.mode
 
 
 def test_sand_holding_at_a_fixed_design_is_the_traced_one():

@@ -4,8 +4,10 @@ verified optimum (and at every corner of a robust box), infeasible targets repor
 import csv
 import hashlib
 import json
+import math
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -14,7 +16,9 @@ import yaml
 from scipy.optimize import brentq
 
 from gsgcad.analysis.analyze import grasp_objects
+from gsgcad.analysis.grasp import grasp
 from gsgcad.analysis.palm import analyze_palm, run_level
+from gsgcad.analysis.palm_drive import finger_drive
 from gsgcad.design.optimize import _analysed, _states, misses, optimize
 from gsgcad.design.run import apply, load_run, run_from_dict
 from gsgcad.errors import AnalysisError
@@ -201,3 +205,21 @@ def test_solve_states_keep_the_order_of_the_opening_candidates():
     out = _states(res, guesses)
     assert opening_role(out["pressure"]) == "open_bif" and opening_role(out["point"]) == "open_limit"
     assert out["pressure"]["open_bif"].lam == pytest.approx(0.27 * 1.01)
+
+
+def test_robust_holding_force_holds_at_every_corner():
+    """A holding-force target over a robust box (wall ±0.03 mm, modulus ±10 %): at every corner the
+    analysis's own grasp, its drive's elastic terms scaled by the softer silicone, holds the target."""
+    run = run_from_dict({"base": BASE, "solver": FAST, **HOLD,
+                         "targets": {"holding_force_N.sphere_30": {"min": 9.0}, "bistability_margin": {"min": 0.02}},
+                         "robust": {"palm.wall_thickness": 0.03, "E_rel": 0.1}}, "robust hold", ROOT)
+    out = optimize(run)
+    tol = out.optimum.error
+    sphere = next(o for o in out.spec.scene.objects if o.name == "sphere_30")
+    for dt in (-0.03, 0.03):
+        corner = apply(out.spec, {"palm.wall_thickness": out.spec.palm.wall_thickness + dt})
+        palm, _ = analyze_palm(corner, level="arch", tolerance=0.01, pressure=False)
+        drive = finger_drive(corner, palm, math.radians(palm.metrics["finger_opening_deg"]))
+        soft = replace(drive, rim_stiffness=0.9 * drive.rim_stiffness, escape_force=0.9 * drive.escape_force)
+        assert grasp(corner, sphere, soft).holding_force_N >= 9.0 * (1 - tol)
+        assert palm.metrics["bistability_margin"] >= 0.02 * (1 - tol)
