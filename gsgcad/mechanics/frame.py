@@ -16,10 +16,13 @@ import numpy as np
 import scipy.sparse as sp
 
 from gsgcad.errors import InputError
+from gsgcad.mechanics.arclength import _FLOOR, Point
 from gsgcad.mechanics.case import FrameCase, parse_case
 from gsgcad.mechanics.continuation import Problem, TraceResult, trace
 from gsgcad.mechanics.corotational import beam, pressure
-from gsgcad.mechanics.linalg import Band, SymBand, band_layout
+from gsgcad.mechanics.critical import SymmetricPart
+from gsgcad.mechanics.kernels import CONVERGED, CONVERGED_UNTRUSTED, UNTRUSTED, assemble_band, correct_band, ldl_band
+from gsgcad.mechanics.linalg import _GROWTH, Band, Factor, SymBand, _band_lu, _general_band, band_layout, ldl_factor
 from gsgcad.mechanics.symmetry import mirror_map
 
 _FOLDED = 0.5 * np.pi  # rad: local element rotation beyond which a state is refused
@@ -205,8 +208,6 @@ class FrameModel:
         return r, self._matrix(data)
 
     def _assemble_compiled(self, u: np.ndarray, lam: float):
-        from gsgcad.mechanics.kernels import assemble_band
-
         r = np.zeros(self.n)
         ab = np.zeros((self.sym_kl + 1, self.n))
         ok = assemble_band(self._d0_c, self.L0, self.EA, self.EI, self._edofs_c, np.ascontiguousarray(u, dtype=float),
@@ -218,11 +219,6 @@ class FrameModel:
 
     def _correct_compiled(self, arc, base, t, h, u, lam, tol, max_iter, project=None):
         """Arc.correct's Newton loop in one compiled call (kernels.correct_band)."""
-        from gsgcad.mechanics.arclength import _FLOOR, Point
-        from gsgcad.mechanics.critical import SymmetricPart
-        from gsgcad.mechanics.kernels import CONVERGED, CONVERGED_UNTRUSTED, UNTRUSTED, correct_band
-        from gsgcad.mechanics.linalg import _GROWTH, Factor, SymBand, _band_lu, _general_band, ldl_factor
-
         if project is None:
             perm, sgn = self._no_perm, self._no_sgn
         elif isinstance(project, SymmetricPart) and project.mirror is self._mirror:
@@ -359,8 +355,6 @@ def _check_mechanism(model: FrameModel) -> None:
     if model.band_kl is not None:
         # the same test in band storage (compiled assembly, L·D·Lᵀ: the unit-strength K is
         # positive semi-definite, so pivot-free elimination is stable and its pivots are LU's)
-        from gsgcad.mechanics.kernels import assemble_band, ldl_band
-
         n, kl = model.n, model.band_kl
         d = np.ones(n)
         d[model.dof[:, 2][model.dof[:, 2] >= 0]] = 1.0 / Lc

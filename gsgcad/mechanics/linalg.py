@@ -21,6 +21,8 @@ import scipy.sparse as sp
 from scipy.linalg import lapack
 from scipy.sparse.linalg import splu
 
+from gsgcad.mechanics.kernels import ldl_band, ldl_solve
+
 _SUPERLU = {"Equil": False, "SymmetricMode": True}
 
 
@@ -210,8 +212,6 @@ _GROWTH = 1e8  # largest |L| entry of a pivot-free L·D·Lᵀ beyond which its s
 
 
 def _factor_symband(K: SymBand) -> Factor:
-    from gsgcad.mechanics.kernels import ldl_band
-
     lu = K.ab.copy()
     kl = K.kl
     neg, logdet, sign, zero, big = ldl_band(lu, kl)
@@ -227,6 +227,4 @@ def _factor_symband(K: SymBand) -> Factor:
 
 def ldl_factor(lu: np.ndarray, kl: int, neg: int, logdet: float, sign: float) -> Factor:
     """A Factor from a finished banded L·D·Lᵀ (``kernels.ldl_band``'s in-place result)."""
-    from gsgcad.mechanics.kernels import ldl_solve
-
     return Factor(lambda b: ldl_solve(lu, kl, np.ascontiguousarray(b, dtype=float)), logdet, False, sign, negative=neg)
