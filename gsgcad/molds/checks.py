@@ -10,7 +10,10 @@ passing stage returns what it measured (for the manifest and the tests). Lengths
 - demolding: in order, each piece slides along its pull past the pieces still in place and the
   inserts, and past the cast unless it is released by flexing the silicone (sweep.py);
 - the mold wall between the part and the mold's outside (beyond its blocks and inserts, and in
-  its bolt holes) is >= mold.wall.
+  its bolt holes) is >= mold.wall;
+- what no bolt clamps (stage 2's core, stage 3's ring) is held: moved HELD_STEP mm beyond the fit
+  clearance along each axis (the ring: across the axis, and turned about it), it runs into the
+  other pieces and inserts (the core: over at least a key's footprint each way).
 """
 
 from __future__ import annotations
@@ -33,6 +36,7 @@ SWEEP_SPACING = 0.25  # mm between raster columns of the demolding test
 SWEEP_TOL = 1e-3      # mm
 WALL_TOL = 1e-3       # mm
 FILL_INSET = 1e-3     # mm
+HELD_STEP = 0.1       # mm beyond mold.clearance
 
 
 def _fail(stage: Stage, what: str) -> None:
@@ -55,6 +59,7 @@ def check_stage(spec: GripperSpec, stage: Stage) -> dict:
     facts["air_traps"] = _check_air(stage, spec.mesh.chord_tolerance)
     facts["demolding"] = _check_demolding(stage)
     facts["min_wall_mm"] = _check_wall(spec, stage)
+    facts["held"] = _check_held(spec, stage)
     return facts
 
 
@@ -191,3 +196,40 @@ def _check_wall(spec: GripperSpec, stage: Stage) -> float:
     if gap < spec.mold.wall - WALL_TOL:
         _fail(stage, f"the mold wall is only {gap:.3f} mm thick somewhere (mold.wall {spec.mold.wall:g} mm)")
     return gap
+
+
+AXES = ((1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1))
+
+
+def _check_held(spec: GripperSpec, stage: Stage) -> dict:
+    """Each held solid, moved clearance + HELD_STEP along each axis (a "sideways" one: along x and
+    y, and turned about the axis by that much at half its radius), must run into the rest of the
+    mold; returns, per solid, the smallest overlap volume any move made, mm³."""
+    solids = [(p.name, p.solid) for p in stage.pieces] + list(stage.inserts)
+    step = spec.mold.clearance + HELD_STEP
+    out = {}
+    for name, how in stage.held:
+        solid = next(s for n, s in solids if n == name)
+        rest = union(s for n, s in solids if n != name)
+        moves = [(f"along {list(d)}", solid.translate([step * c for c in d]))
+                 for d in (AXES if how == "all" else AXES[:4])]
+        if how == "sideways":
+            b = solid.bounding_box()
+            turn = np.degrees(step / (0.25 * max(b[3] - b[0], b[4] - b[1])))
+            moves += [(f"turned {sign * turn:.2f} deg about the axis", solid.rotate([0.0, 0.0, sign * turn]))
+                      for sign in (1, -1)]
+        # a solid held every way (the core) must bear on the mold over at least a key's footprint
+        # each way, not on slivers: the core's lobes alone rest on the shell along 0.04 mm ledges
+        # beside the fingers (0.6-1.5 mm3 moved down 0.3 mm on the templates, 33-129 with its roof);
+        # a sideways one (the ring on its pins) just must not move freely
+        need = step * spec.mold.key_diameter ** 2 if how == "all" else OVERLAP
+        worst = float("inf")
+        for what, moved in moves:
+            v = (moved ^ rest).volume()
+            if v <= need:
+                moved_by = f"moved {step:g} mm {what}" if what.startswith("along") else what
+                _fail(stage, f"{name} is not held in place: {moved_by} it runs only {v:.2g} mm3 into the "
+                             f"mold (needs {need:.2g})")
+            worst = min(worst, v)
+        out[name] = worst
+    return out

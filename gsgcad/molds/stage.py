@@ -58,3 +58,7 @@ class Stage:
     fill_level: float
     envelope: Manifold
     through: Manifold
+    # what no bolt clamps and the mold itself must hold in place while it is poured: (name of a
+    # piece or insert, "all" (every way) or "sideways" (across the axis and turning about it; it
+    # rests on the mold by its weight))
+    held: tuple[tuple[str, str], ...] = ()

@@ -13,10 +13,10 @@ Three pieces:
 - `shell` (pull -z, second): under and round the fingers, up between them to the palm's
   underside, round the joints and the bottom of the rim wall;
 - `core` (pull -z, last): inside the curl of each finger up to the dome, one body joined above the
-  tips. The curled fingers hold it like a cage, so it is released by flexing: cut the thin walls,
+  tips and, under the dome, by a roof over the shell's fins that rests on them (`_roof`). The curled fingers hold it like a cage, so it is released by flexing: cut the thin walls,
   bend the fingers open about their joints (their own opening motion) and lift the core out. Its
-  check is against the pieces and the palm, not the fingers. It is located by the dome's hollow
-  and the shell's fins between the fingers, so it has no keys.
+  check is against the pieces and the palm, not the fingers. It is held by the dome above, the
+  fins' tops below its roof and their sides, so it has no keys (the `held` check moves it).
 Keys on the collar/shell plane; four vertical bolts clamp the collar to the shell.
 
 Cut surfaces run inside material wherever they meet a part or the insert: the fingers'
@@ -104,6 +104,25 @@ def _core_zone(spec: GripperSpec, m, z_low: float) -> Manifold:
     return strips ^ (below_mid_surface(spec, m, z_low) + reach)
 
 
+ROOF = 1.0  # the core's roof is at least this thick at its edge, mm
+
+
+def _roof(spec: GripperSpec, m, z_cs: float) -> Manifold:
+    """The core's roof: everything under the dome inside the joints (0.5 mm clear of their inner
+    faces and of the rim wall), down to a plane ROOF below the dome's underside at its edge and
+    below the shell's top. It joins the fingers' lobes of the core over the shell's fins
+    and rests on them, so the core is held: up by the dome, down (a printed core floats in the
+    silicone) by the fins, sideways by the dome's underside and the fins' sides."""
+    p, D2 = spec.palm, spec.palm.outer_diameter / 2
+    r_roof = min(D2 - spec.joint.thickness, p.base_radius) - 0.5
+    underside = m.center_z + math.sqrt((p.sphere_radius - p.wall_thickness / 2) ** 2 - r_roof ** 2)
+    # sunk at least ROOF / 2 into the fins (a roof level with the shell's top would leave coplanar
+    # faces), above the finger roots
+    z_r = max(min(z_cs - ROOF / 2, underside - ROOF), m.joint.z_bottom + 0.1)
+    seg = segments(spec)
+    return solid_cylinder(r_roof, z_r, p.chamber_height, seg) ^ below_mid_surface(spec, m, z_r - 1)
+
+
 def finger_width_limit(outer_diameter: float, root_thickness: float, joint_thickness: float) -> float:
     """Widest fingers the finger mold takes, mm: the core reaches SIDE past a finger's sides out to
     inside its root and joint (radius x_b), and that corner must stay 0.05 mm inside the palm's
@@ -155,7 +174,7 @@ def stage2(spec: GripperSpec) -> Stage:
     z_top = H - min(1.0, (H - z_cs) / 3)
     seg = segments(spec)
     holes = bolt_holes(lay, z_bot, z_top)
-    core_zone = _core_zone(spec, m, z_bot - 1)
+    core_zone = _core_zone(spec, m, z_bot - 1) + _roof(spec, m, z_cs)
     shell = block(lay, z_bot, z_cs) - core_zone - insert - cast - runner.solid(-1) - holes
     collar = (block(lay, z_cs, z_top) - solid_cylinder(D2 - rim / 2, z_cs - 1, z_top + 1, seg)) - insert - holes
     core = core_zone - insert - cast
@@ -166,5 +185,5 @@ def stage2(spec: GripperSpec) -> Stage:
               Piece("core", welded(core), (0, 0, -1), 3, release="flex"))
     return Stage(number=2, casts="fingers", material=f.material, part=part, cast=cast,
                  inserts=(("palm", insert),), pieces=pieces, vents=(), runner=runner, up=-1,
-                 fill_level=z_bot, envelope=block(lay, z_bot, z_top), through=holes)
+                 fill_level=z_bot, envelope=block(lay, z_bot, z_top), through=holes, held=(("core", "all"),))
 
