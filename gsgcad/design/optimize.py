@@ -40,7 +40,7 @@ from gsgcad.design.gp_start import gp_start
 from gsgcad.design.run import Run, apply, spec_value
 from gsgcad.design.grasp_model import FIT_SPAN, HOLD_METRICS, fit, split
 from gsgcad.design.sand import FORCE_LIKE, OPEN_BIAS, Sand, SolveResult, corners, grasped, needed, spread, swapped
-from gsgcad.design.warm import Guess, finger_drive as model_finger_drive, guess_metrics, warm_start
+from gsgcad.design.warm import finger_drive as model_finger_drive, guess_metrics, warm_start
 from gsgcad.errors import AnalysisError, InputError
 from gsgcad.mechanics import analyze_frame
 from gsgcad.spec import GripperSpec

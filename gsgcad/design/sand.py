@@ -117,7 +117,8 @@ def spread(value, e_rel: float, side: str):
 
 
 def scales_with_modulus(name: str) -> bool:
-    """Whether the solve spreads this metric by E_rel (FORCE_LIKE, and a holding force's bound)."""
+    """Whether a metric grows with the modulus (FORCE_LIKE, a holding force in part): the GP start
+    spreads it whole by E_rel, a bound on the safe side."""
     return name in FORCE_LIKE or split(name)[0] in HOLD_METRICS
 
 
