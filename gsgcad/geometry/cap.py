@@ -1,5 +1,6 @@
 """The cap: the silicone flange that closes the chamber, with the air port through its centre and
-the seat of the reinforcing ring (the ring's own shape, so the silicone fills its holes). Lengths mm."""
+the seat of the reinforcing ring (the ring's own shape, so the silicone fills its holes, but for
+the pockets its mold's locating pins leave in them). Lengths mm."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ from manifold3d import Manifold
 from gsgcad.geometry.palm import segments
 from gsgcad.geometry.primitives import revolve
 from gsgcad.geometry.profile import palm_meridian
-from gsgcad.geometry.ring import ring
+from gsgcad.geometry.ring import ring_seat
 from gsgcad.spec import GripperSpec
 
 
@@ -30,4 +31,4 @@ def port_plug(spec: GripperSpec) -> Manifold:
 
 
 def cap(spec: GripperSpec) -> Manifold:
-    return cap_flange(spec) - ring(spec)
+    return cap_flange(spec) - ring_seat(spec)

@@ -13,7 +13,7 @@ from gsgcad.geometry.palm import (finger_azimuths, finger_wedge, joint_box, oute
                                   reaches_under_dome, segments, under_dome)
 from gsgcad.geometry.primitives import radial_strip, revolve, union_section
 from gsgcad.geometry.profile import palm_meridian
-from gsgcad.geometry.ring import ring
+from gsgcad.geometry.ring import ring, ring_seat
 from gsgcad.spec import GripperSpec
 
 PART_NAMES = ("palm", "fingers", "cap", "ring", "gripper")
@@ -74,7 +74,7 @@ def joined(spec: GripperSpec) -> Manifold:
     if keep is not None:
         strips = [s ^ keep for s in strips]
     body = Manifold.batch_boolean([shell, cap_flange(spec, r_out=wide)] + strips, OpType.Add)
-    return (body ^ outer_cylinder(spec, z0, z1)) - ring(spec)
+    return (body ^ outer_cylinder(spec, z0, z1)) - ring_seat(spec)
 
 
 def part_materials(spec: GripperSpec) -> dict[str, str]:

@@ -1,5 +1,7 @@
 """The printed reinforcing ring of the cap: an annulus with `holes` through-holes that silicone
-fills, locking the ring in the cap. It lies flush with the cap's top face. Lengths mm."""
+fills, locking the ring in the cap. It lies flush with the cap's top face. The cap's mold locates
+it with a pin in each hole (mold.clearance narrower than the hole, half the ring's thickness deep
+from the top face), so the silicone fills the rest of each hole. Lengths mm."""
 
 from __future__ import annotations
 
@@ -39,3 +41,27 @@ def ring(spec: GripperSpec) -> Manifold:
     if not holes:
         return body
     return body - Manifold.batch_boolean(holes, OpType.Add)
+
+
+def pin_radius(spec: GripperSpec) -> float:
+    """Radius of the mold's locating pins in the ring's holes: the hole less the fit clearance, mm."""
+    return spec.cap.ring.hole_diameter / 2 - spec.mold.clearance
+
+
+def locating_pins(spec: GripperSpec, z_top: float) -> Manifold:
+    """The locating pins in the ring's holes, from half the ring's thickness below its top face up
+    to z_top (the mold's pins reach into the mold; the cap's pockets past its top face). None for a
+    ring with fewer than two holes (two pins are the fewest that centre it and stop it turning)."""
+    z0, z1 = ring_z(spec)
+    if spec.cap.ring.holes < 2 or pin_radius(spec) <= 0:
+        return Manifold()
+    rp = pin_radius(spec)
+    seg = revolve_segments(spec.cap.ring.hole_diameter / 2, spec.mesh.chord_tolerance, 4)
+    pins = [cylinder(rp, z1 - spec.cap.ring.thickness / 2, z_top, seg).translate([x, y, 0])
+            for x, y in ring_hole_centres(spec)]
+    return Manifold.batch_boolean(pins, OpType.Add)
+
+
+def ring_seat(spec: GripperSpec) -> Manifold:
+    """What the cap is cast round: the ring and its locating pins (1 mm past the cap's top face)."""
+    return ring(spec) + locating_pins(spec, ring_z(spec)[1] + 1.0)

@@ -13,8 +13,10 @@ Two pieces:
   palm's outer cylinder for `mold.wall` mm so the palm comes down centred; it slides off over the
   fingers, which stay inside the palm's cylinder.
 Keys on the plate/collar plane; four vertical bolts clamp them.
-The ring rests on the floor by its own weight; nothing in the mold locates it radially (its 1 mm
-of silicone round the outside and 1.5 mm round the port leave room to centre it by eye).
+The ring lies on the plate with a pin of the plate in each of its holes (mold.clearance narrower
+than the hole, half the ring's thickness deep), which centres it and stops it turning; it rests on
+the plate by its weight. The silicone fills the rest of each hole and locks round the ring; the
+pins' pockets in the cap's top face are part of the kernel's cap.
 """
 
 from __future__ import annotations
@@ -24,15 +26,25 @@ from gsgcad.geometry.cap import cap
 from gsgcad.geometry.fingers import fingers
 from gsgcad.geometry.palm import palm, segments
 from gsgcad.geometry.profile import palm_meridian
-from gsgcad.geometry.ring import ring
+from gsgcad.geometry.ring import locating_pins, pin_radius, ring
 from gsgcad.molds.features import block, bolt_holes, keys_on_plane, layout, solid_cylinder, union
 from gsgcad.molds.stage import Piece, Stage, welded
 from gsgcad.spec import GripperSpec
 
 
+MIN_PIN = 0.8  # thinnest printable locating pin, mm (as stage 1's thinnest core)
+
+
 def feasible(spec: GripperSpec) -> None:
     """Refuse (InputError naming the stage and the fields) a spec this stage cannot mold."""
-    m, wall = palm_meridian(spec, 2), spec.mold.wall
+    m, wall, rg = palm_meridian(spec, 2), spec.mold.wall, spec.cap.ring
+    if rg.holes < 2:
+        raise InputError(f"stage 3: the ring has {rg.holes} hole{'s' * (rg.holes != 1)}: the cap mold locates it on "
+                         f"pins in its holes and needs two (cap.ring.holes >= 2)")
+    if 2 * pin_radius(spec) < MIN_PIN:
+        raise InputError(f"stage 3: cap.ring.hole_diameter ({rg.hole_diameter:g} mm) is too small for the ring's "
+                         f"locating pins: a pin {2 * spec.mold.clearance:g} mm narrower (mold.clearance) is "
+                         f"{2 * pin_radius(spec):.2g} mm, a printed pin needs {MIN_PIN} mm")
     outside = spec.palm.chamber_height - m.rim_wall.z_bottom
     if outside < wall + 0.5:
         raise InputError(f"stage 3: the rim wall is only {outside:.2f} mm tall outside: a {wall:g} mm guide "
@@ -54,7 +66,9 @@ def stage3(spec: GripperSpec) -> Stage:
     z_low, z_high = H - guide, top + mold.wall
     holes = bolt_holes(lay, z_low, z_high)
     rp = c.port_diameter / 2
-    plate = (block(lay, top, z_high) + solid_cylinder(rp, H - pin, top + mold.wall / 2, seg)) - holes
+    # the ring's locating pins: the kernel cap's pockets, reaching into the plate
+    pins = locating_pins(spec, top + mold.wall / 2)
+    plate = (block(lay, top, z_high) + solid_cylinder(rp, H - pin, top + mold.wall / 2, seg) + pins) - holes
     collar = block(lay, z_low, top) - solid_cylinder(D2, z_low - 1, top + 1, seg) - holes
     keys = keys_on_plane(spec, lay, top)
     collar = collar + union(k for k, _ in keys)
@@ -63,5 +77,5 @@ def stage3(spec: GripperSpec) -> Stage:
                  inserts=(("gripper", gripper), ("ring", ring(spec))),
                  pieces=(Piece("plate", welded(plate), (0, 0, 1), 1), Piece("collar", welded(collar), (0, 0, -1), 2)),
                  vents=(), runner=None, up=-1, fill_level=H,
-                 envelope=block(lay, z_low, z_high), through=holes)
+                 envelope=block(lay, z_low, z_high), through=holes, held=(("ring", "sideways"),))
 

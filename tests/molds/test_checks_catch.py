@@ -94,3 +94,43 @@ def test_core_without_its_roof_is_not_held(berry):
                                             r"runs only 0\.6\d mm3 into the mold \(needs 2\.7\)"):
         check_stage(spec, _with_piece(s2, "core", solid=bare))
     assert check_stage(spec, s2)["held"]["core"] > 10 * 2.7  # mm3: with its roof it bears on the fins
+
+
+def test_ring_without_pins_is_not_located(templates):
+    """Stage 3 with a plate that has no locating pins: the ring lies loose on it and slides."""
+    from gsgcad.geometry.ring import locating_pins
+    from gsgcad.molds.features import slab
+    from gsgcad.molds.stage3 import stage3
+
+    spec = templates["berry_small"]
+    s3 = stage3(spec)
+    plate = next(p.solid for p in s3.pieces if p.name == "plate")
+    top = spec.palm.chamber_height + spec.cap.thickness
+    # the pins' parts below the plate's face (their pockets in the cap stay air: 0.4 % of the cast,
+    # within the cavity check's 1 %)
+    bare = plate - (locating_pins(spec, top + spec.mold.wall) ^ slab(top - 10, top))
+    assert plate.volume() - bare.volume() > 0  # the pins were there
+    with pytest.raises(GeometryError, match=r"^stage 3: ring is not held in place: moved 0\.3 mm along \[1, 0, 0\]"):
+        check_stage(spec, _with_piece(s3, "plate", solid=bare))
+    # with its pins, a move or a turn by the clearance and 0.1 mm runs into them
+    assert check_stage(spec, s3)["held"]["ring"] > 0.01
+
+
+def test_locating_pins_centre_the_ring(templates):
+    """The pins stand on the ring's hole centres, which are on a circle about the axis: the pins'
+    centroid is on the axis, each pin is mold.clearance clear of its hole all round."""
+    import numpy as np
+
+    from gsgcad.geometry.ring import locating_pins, ring, ring_hole_centres
+
+    spec = templates["gsg_paper"]
+    pins = locating_pins(spec, spec.palm.chamber_height + spec.cap.thickness + 1)
+    bodies = pins.decompose()
+    assert len(bodies) == spec.cap.ring.holes
+    centres = np.array([[(b.bounding_box()[0] + b.bounding_box()[3]) / 2, (b.bounding_box()[1] + b.bounding_box()[4]) / 2]
+                        for b in bodies])
+    assert np.abs(centres.mean(axis=0)).max() < 1e-9
+    assert sorted(map(tuple, np.round(centres, 6))) == sorted(map(tuple, np.round(ring_hole_centres(spec), 6)))
+    gap = pins.min_gap(ring(spec), 1.0)
+    # polygons of the same segment count and phase: the gap across a flat is clearance x cos(pi/n)
+    assert spec.mold.clearance * 0.95 < gap <= spec.mold.clearance + 1e-9

@@ -3,7 +3,8 @@ refused with a message naming the stage and the spec field that keeps it from be
 
 Two samples, both drawn from every valid spec (tests/strategies.py, no cap on any dimension):
 - as drawn: about four in five are refused (mostly fingers too wide for a core beside thin joints,
-  or joints too short for a wall above the finger roots); the rest must mold;
+  joints too short for a wall above the finger roots, or ring holes too few or too small for the
+  cap mold's locating pins); the rest must mold;
 - with room for the molds (the refusals' own conditions lifted: long joints, a deep chamber,
   fingers within the core's width limit): every one must mold, refusal is a failure.
 
@@ -13,11 +14,12 @@ A fixed seed and no example database: the same examples wherever the repository 
 import re
 
 import pytest
-from hypothesis import HealthCheck, given, seed, settings
+from hypothesis import HealthCheck, assume, given, seed, settings
 
 from gsgcad.errors import InputError
 from gsgcad.molds import mold_set
 from gsgcad.molds.stage2 import finger_width_limit
+from gsgcad.molds.stage3 import MIN_PIN
 from gsgcad.spec import spec_from_dict
 from tests.strategies import valid_spec_dicts
 
@@ -37,6 +39,10 @@ def _with_room(d: dict) -> dict:
     d["palm"]["chamber_height"] += 2.5
     limit = finger_width_limit(d["palm"]["outer_diameter"], d["fingers"]["root_thickness"], d["joint"]["thickness"])
     d["fingers"]["width"] = min(d["fingers"]["width"], 0.95 * limit)
+    # two ring holes at least, wide enough for printable locating pins (default 0.2 mm clearance)
+    ring = d["cap"]["ring"]
+    ring["holes"] = max(ring["holes"], 2)
+    ring["hole_diameter"] = max(ring["hole_diameter"], MIN_PIN + 2 * 0.2 + 0.05)
     return d
 
 
@@ -65,7 +71,10 @@ def test_valid_specs_mold_or_are_refused_naming_stage_and_field(d):
 @settings(max_examples=12, **SETTINGS)
 @given(valid_spec_dicts().map(_with_room))
 def test_valid_specs_with_room_mold(d):
-    spec = spec_from_dict(d)
+    try:
+        spec = spec_from_dict(d)
+    except InputError:  # wider ring holes may no longer fit the ring (spec.py's rule): not this test's
+        assume(False)
     _passes(spec, mold_set(spec))
 
 

@@ -47,3 +47,17 @@ def test_cli_refuses_with_one_line_and_writes_nothing(templates, tmp_path, capsy
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("error: stage 1: piece core laid flat")
     assert not out.exists() and [p.name for p in tmp_path.iterdir()] == ["small_bed.yaml"]
+
+
+def test_ring_without_two_holes_cannot_be_located(templates):
+    spec = _edit(templates["berry_small"], cap={"ring": {**spec_to_dict(templates["berry_small"])["cap"]["ring"], "holes": 1}})
+    with pytest.raises(InputError, match=r"^stage 3: the ring has 1 hole: .* needs two \(cap\.ring\.holes >= 2\)$"):
+        mold_set(spec)
+
+
+def test_ring_holes_too_small_for_pins(templates):
+    ring = {**spec_to_dict(templates["berry_small"])["cap"]["ring"], "hole_diameter": 1.0}
+    spec = _edit(templates["berry_small"], cap={"ring": ring})
+    with pytest.raises(InputError, match=r"^stage 3: cap\.ring\.hole_diameter \(1 mm\) is too small for the ring's "
+                                         r"locating pins: a pin 0\.4 mm narrower \(mold\.clearance\) is 0\.6 mm"):
+        mold_set(spec)

@@ -43,16 +43,19 @@ def test_cavity_is_the_cast_and_walls_hold(mold_sets, templates, name):
 
 @pytest.mark.parametrize("name", TEMPLATES)
 def test_stage3_cavity_matches_closed_form_cap(mold_sets, templates, name):
-    """The cap's cavity: a disc of the palm's diameter and the cap's thickness, less the port and the
-    ring (annulus less its holes). Facets are inscribed with sagitta <= chord tolerance, so each
-    faceted wall moves at most 2/3 of it on average: the bound is that times the walls' area."""
+    """The cap's cavity: a disc of the palm's diameter and the cap's thickness, less the port, the
+    ring (annulus less its holes) and the locating pins in the holes (clearance narrower, half the
+    ring deep). Facets are inscribed with sagitta <= chord tolerance, so each faceted wall moves at
+    most 2/3 of it on average: the bound is that times the walls' area."""
     spec = templates[name]
     c, D2, rg = spec.cap, spec.palm.outer_diameter / 2, spec.cap.ring
     r_in, r_out = ring_radii(spec)
-    rp, rh = c.port_diameter / 2, rg.hole_diameter / 2
+    rp, rh, rpin = c.port_diameter / 2, rg.hole_diameter / 2, rg.hole_diameter / 2 - spec.mold.clearance
     ring_v = math.pi * (r_out**2 - r_in**2) * rg.thickness - rg.holes * math.pi * rh**2 * rg.thickness
-    want = math.pi * (D2**2 - rp**2) * c.thickness - ring_v
-    walls = 2 * math.pi * ((D2 + rp) * c.thickness + (r_in + r_out + rg.holes * rh) * rg.thickness)
+    pins_v = rg.holes * math.pi * rpin**2 * rg.thickness / 2
+    want = math.pi * (D2**2 - rp**2) * c.thickness - ring_v - pins_v
+    walls = 2 * math.pi * ((D2 + rp) * c.thickness + (r_in + r_out + rg.holes * rh) * rg.thickness
+                           + rg.holes * rpin * rg.thickness / 2)
     got = mold_sets[name][2].facts["cavity"]["cavity_mm3"]
     assert abs(got - want) <= 2 / 3 * spec.mesh.chord_tolerance * walls
     assert abs(got - want) > 0  # facets, not circles: the bound is not vacuous
