@@ -108,13 +108,15 @@ ROOF = 1.0  # the core's roof is at least this thick at its edge, mm
 
 
 def _roof(spec: GripperSpec, m, z_cs: float) -> Manifold:
-    """The core's roof: everything under the dome inside the joints (0.5 mm clear of their inner
-    faces and of the rim wall), down to a plane ROOF below the dome's underside at its edge and
-    below the shell's top. It joins the fingers' lobes of the core over the shell's fins
+    """The core's roof: everything under the dome but the joints (the insert, taken away from the
+    core), 0.5 mm clear of the rim wall, down to a plane ROOF below the dome's underside at its
+    edge and below the shell's top. It joins the fingers' lobes of the core over the shell's fins
     and rests on them, so the core is held: up by the dome, down (a printed core floats in the
-    silicone) by the fins, sideways by the dome's underside and the fins' sides."""
-    p, D2 = spec.palm, spec.palm.outer_diameter / 2
-    r_roof = min(D2 - spec.joint.thickness, p.base_radius) - 0.5
+    silicone) by the fins, sideways by the dome's underside and the fins' sides. It reaches out
+    between the joints to the rim wall: where wide fingers leave only narrow fins, those near the
+    rim are what it bears on."""
+    p = spec.palm
+    r_roof = p.base_radius - 0.5
     underside = m.center_z + math.sqrt((p.sphere_radius - p.wall_thickness / 2) ** 2 - r_roof ** 2)
     # sunk at least ROOF / 2 into the fins (a roof level with the shell's top would leave coplanar
     # faces), above the finger roots
