@@ -37,7 +37,7 @@ from gsgcad.analysis.palm_arch import arch_case
 from gsgcad.analysis.palm_drive import finger_drive
 from gsgcad.design.arch_casadi import layout
 from gsgcad.design.gp_start import gp_start
-from gsgcad.design.run import Run, apply, spec_value
+from gsgcad.design.run import WALLS, Run, apply, spec_value
 from gsgcad.design.grasp_model import FIT_SPAN, HOLD_METRICS, fit, split
 from gsgcad.design.sand import FORCE_LIKE, OPEN_BIAS, Sand, SolveResult, corners, grasped, needed, spread, swapped
 from gsgcad.design.warm import finger_drive as model_finger_drive, guess_metrics, warm_start
@@ -197,21 +197,34 @@ def misses(run: Run, ver: Verified) -> list[str]:
     return out
 
 
+def _inside(run: Run, values: dict[str, float]) -> dict[str, float]:
+    """A design moved into the run's box and its manufacturability limit: a base thinner than
+    `limits.min_wall` (say) is not a design the run may return, so it cannot be its start."""
+    out = {}
+    for p, v in values.items():
+        lo, hi = run.variables[p]
+        if p in WALLS:
+            lo = max(lo, run.model.limits.min_wall)
+        out[p] = min(max(v, lo), hi)
+    return out
+
+
 def _start(run: Run, lay) -> tuple[np.ndarray, dict | None, dict]:
     """The start design, the GP start record (None without one) and the warm start traced there.
 
-    The GP start when the run asks for one, else the base; if that design's paths lack a point the
+    The GP start when the run asks for one, else the base (each moved into the box and above
+    limits.min_wall: `_inside`); if that design's paths lack a point the
     targets are read at (it is not bistable, say), the base, then a GP start fitted to
     FALLBACK_SAMPLES samples, then each sampled design that had every metric, in turn."""
     names = list(run.variables)
     gp = gp_start(run) if run.model.solver.gp_samples else None
     tried = ([gp["x"]] if gp else []) + [{p: spec_value(run.base, p) for p in names}]
-    for values in tried:
+    for values in map(lambda v: _inside(run, v), tried):
         got = _trial(run, values, None, lay)
         if got is not None:
             return np.array([values[p] for p in names]), gp, got
     gp = gp if gp is not None else gp_start(run, FALLBACK_SAMPLES)
-    for values in [gp["x"]] + gp["samples"]:
+    for values in map(lambda v: _inside(run, v), [gp["x"]] + gp["samples"]):
         got = _trial(run, values, None, lay)
         if got is not None:
             return np.array([values[p] for p in names]), gp, got

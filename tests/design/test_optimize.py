@@ -5,6 +5,7 @@ import csv
 import hashlib
 import json
 import math
+import re
 import subprocess
 import sys
 from dataclasses import replace
@@ -20,9 +21,9 @@ from gsgcad.analysis.grasp import grasp
 from gsgcad.analysis.palm import analyze_palm, run_level
 from gsgcad.analysis.palm_drive import finger_drive
 from gsgcad.design.optimize import _analysed, _states, misses, optimize
-from gsgcad.design.run import apply, load_run, run_from_dict
+from gsgcad.design.run import WALLS, apply, load_run, run_from_dict
 from gsgcad.errors import AnalysisError
-from gsgcad.spec import load_spec
+from gsgcad.spec import load_spec, spec_to_dict
 from tests.conftest import ROOT
 
 GSGCAD = str(Path(sys.executable).with_name("gsgcad"))
@@ -117,7 +118,7 @@ def test_monostable_base_starts_from_a_sampled_design(tmp_path):
     """A stiff rim makes the base monostable (no trigger point to start from): the run starts from
     the GP fit of a sample instead and still meets its target."""
     base = tmp_path / "stiff_rim.yaml"
-    base.write_text((ROOT / "templates" / "gsg_paper.yaml").read_text().replace("rim_thickness: 0.8 ", "rim_thickness: 1.4 "))
+    base.write_text(re.sub(r"rim_thickness: [0-9.]+", "rim_thickness: 1.4", (ROOT / "templates" / "gsg_paper.yaml").read_text()))
     assert not run_level(load_spec(base), "arch", 16, pressure=False).metrics["bistable"]
     run = run_from_dict({"base": str(base), "solver": FAST,
                          "variables": {"palm.rim_thickness": [0.6, 1.5], "palm.wall_thickness": [0.8, 1.4]},
@@ -131,6 +132,9 @@ def test_cherry_tomato_example_meets_its_targets():
     """The gentle example end to end (the other two run in benchmarks/bench_optimize.py --all)."""
     out = optimize(load_run(ROOT / "optimize" / "cherry_tomato.yaml"))
     assert misses(out.run, out.optimum) == []
+    # the manufacturability limit holds at the optimum even where the base is thinner (a 0.6 mm rim)
+    # (to IPOPT's bound relaxation, 1e-8 relative)
+    assert all(out.x[p] >= out.run.model.limits.min_wall * (1 - 1e-7) for p in out.x if p in WALLS)
     m = out.optimum.metrics
     assert 0.02 * (1 - out.optimum.error) <= m["trigger_force_N"] <= 0.05 and m["bistability_margin"] >= 0.15
     assert m["opening_force_N"] < out.baseline.metrics["opening_force_N"]  # the objective improved
@@ -140,11 +144,21 @@ HOLD = {"variables": {"palm.wall_thickness": [0.8, 1.4], "palm.dome_rise": [7.0,
         "objective": {"minimize": "opening_force_N"}}
 
 
-def test_holding_force_target_is_met_by_the_analysis_grasp():
+@pytest.fixture(scope="module")
+def rim08(tmp_path_factory) -> str:
+    """The paper template with its rim wall pinned at 0.8 mm: the grasp and pressure runs below
+    bound values of this design, whatever rim the template is tuned to."""
+    path = tmp_path_factory.mktemp("rim08") / "gsg_rim08.yaml"
+    spec = apply(load_spec(BASE), {"palm.rim_thickness": 0.8})
+    path.write_text(yaml.safe_dump(spec_to_dict(spec), sort_keys=False))
+    return str(path)
+
+
+def test_holding_force_target_is_met_by_the_analysis_grasp(rim08):
     """A scene object's holding force as a target: the base holds the 30 mm sphere with 8.6 N, the
     target asks 10 N; the optimum, analysed by `gsgcad analyze`'s own path (arch level, its grasp
     SOCP), holds it with at least that."""
-    run = run_from_dict({"base": BASE, "solver": FAST, **HOLD,
+    run = run_from_dict({"base": rim08, "solver": FAST, **HOLD,
                          "targets": {"holding_force_N.sphere_30": {"min": 10.0}, "bistability_margin": {"min": 0.03}}},
                         "hold", ROOT)
     out = optimize(run)
@@ -158,17 +172,17 @@ def test_holding_force_target_is_met_by_the_analysis_grasp():
     assert palm.metrics["bistability_margin"] >= 0.03 * (1 - out.optimum.error)
 
 
-def test_unmeetable_holding_force_names_it_and_the_shortfall():
-    run = run_from_dict({"base": BASE, "solver": FAST, **HOLD, "targets": {"holding_force_N.sphere_30": {"min": 60.0}}},
+def test_unmeetable_holding_force_names_it_and_the_shortfall(rim08):
+    run = run_from_dict({"base": rim08, "solver": FAST, **HOLD, "targets": {"holding_force_N.sphere_30": {"min": 60.0}}},
                         "hold", ROOT)
     with pytest.raises(AnalysisError, match=r"holding_force_N\.sphere_30 min 60: the best design found gives "
                                             r"\d+\.?\d*, short by"):
         optimize(run)
 
 
-def test_pressure_targets_are_met_at_verification():
+def test_pressure_targets_are_met_at_verification(rim08):
     """Opening and closing pressure (the pressure path's snap and snap-back) as targets."""
-    run = run_from_dict({"base": BASE, "solver": FAST, **HOLD,
+    run = run_from_dict({"base": rim08, "solver": FAST, **HOLD,
                          "targets": {"closing_pressure_kPa": {"max": -0.02}, "opening_pressure_kPa": {"max": 0.3}}},
                         "pressure", ROOT)
     out = optimize(run)
@@ -207,10 +221,10 @@ def test_solve_states_keep_the_order_of_the_opening_candidates():
     assert out["pressure"]["open_bif"].lam == pytest.approx(0.27 * 1.01)
 
 
-def test_robust_holding_force_holds_at_every_corner():
+def test_robust_holding_force_holds_at_every_corner(rim08):
     """A holding-force target over a robust box (wall ±0.03 mm, modulus ±10 %): at every corner the
     analysis's own grasp, its drive's elastic terms scaled by the softer silicone, holds the target."""
-    run = run_from_dict({"base": BASE, "solver": FAST, **HOLD,
+    run = run_from_dict({"base": rim08, "solver": FAST, **HOLD,
                          "targets": {"holding_force_N.sphere_30": {"min": 9.0}, "bistability_margin": {"min": 0.02}},
                          "robust": {"palm.wall_thickness": 0.03, "E_rel": 0.1}}, "robust hold", ROOT)
     out = optimize(run)
