@@ -16,6 +16,7 @@ import numpy as np
 from manifold3d import Manifold, OpType
 
 from gsgcad.geometry.primitives import cylinder, revolve
+from gsgcad.geometry.profile import PalmMeridian, arc_segments, palm_meridian
 from gsgcad.spec import GripperSpec
 
 BOLT_HOLE = 3.4          # M3 clearance hole, mm
@@ -42,6 +43,17 @@ def layout(spec: GripperSpec, features: float) -> Layout:
     keys = features + m.wall + m.key_diameter / 2
     bolts = keys + m.key_diameter / 2 + m.wall / 2 + BOLT_HOLE / 2
     return Layout(features, keys, bolts, bolts + BOLT_HOLE / 2 + m.wall)
+
+
+def cut_meridian(spec: GripperSpec) -> PalmMeridian:
+    """The palm meridian the pieces are cut along where they part inside the dome (its
+    mid-surface): stations enough that its chords stay within an eighth of the wall of the true
+    mid-surface, so the cut runs inside the silicone. A cut needs no more: each station is a ring
+    of facets on every piece cut along it (65 stations made the stage-1 and stage-2 pieces about
+    twice as many triangles, and their booleans and checks about that much slower)."""
+    p = spec.palm
+    n = arc_segments(p.sphere_radius, p.wall_thickness / 8, math.asin(p.base_radius / p.sphere_radius))
+    return palm_meridian(spec, max(n, 2) + 1)
 
 
 def union(solids) -> Manifold:

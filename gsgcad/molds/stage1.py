@@ -30,9 +30,9 @@ from manifold3d import Manifold
 from gsgcad.errors import InputError
 from gsgcad.geometry.palm import finger_azimuths, palm, segments
 from gsgcad.geometry.primitives import cylinder, radial_strip, revolve
-from gsgcad.geometry.profile import palm_meridian
-from gsgcad.molds.features import (BOLT_HOLE, KEY_AZIMUTHS, Channel, bolt_holes, block, gate_size, key_pair,
-                                   keys_on_plane, layout, polar, radial_gate, ring_runner, runner_radius, union)
+from gsgcad.molds.features import (BOLT_HOLE, KEY_AZIMUTHS, Channel, bolt_holes, block, cut_meridian, gate_size,
+                                   key_pair, keys_on_plane, layout, polar, radial_gate, ring_runner, runner_radius,
+                                   union)
 from gsgcad.molds.stage import Piece, Stage, welded
 from gsgcad.spec import GripperSpec
 
@@ -67,7 +67,7 @@ def below_mid_surface(spec: GripperSpec, m, z_low: float) -> Manifold:
 
 def stage1(spec: GripperSpec) -> Stage:
     feasible(spec)
-    m, seg, mold = palm_meridian(spec, 65), segments(spec), spec.mold
+    m, seg, mold = cut_meridian(spec), segments(spec), spec.mold
     p, jt = spec.palm, spec.joint.thickness
     D2, a, H, rim = p.outer_diameter / 2, p.base_radius, m.chamber_top, p.rim_thickness
     zwb, zjb = m.rim_wall.z_bottom, m.joint.z_bottom

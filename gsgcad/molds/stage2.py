@@ -35,7 +35,7 @@ from gsgcad.geometry.fingers import finger_outline
 from gsgcad.geometry.palm import finger_azimuths, palm, segments
 from gsgcad.geometry.primitives import radial_strip, sector
 from gsgcad.geometry.profile import finger_centreline, palm_meridian
-from gsgcad.molds.features import Channel, block, bolt_holes, keys_on_plane, layout, solid_cylinder, union
+from gsgcad.molds.features import cut_meridian, Channel, block, bolt_holes, keys_on_plane, layout, solid_cylinder, union
 from gsgcad.molds.stage import Piece, Stage, welded
 from gsgcad.molds.stage1 import below_mid_surface
 from gsgcad.spec import GripperSpec
@@ -159,7 +159,7 @@ def feasible(spec: GripperSpec) -> None:
 
 def stage2(spec: GripperSpec) -> Stage:
     feasible(spec)
-    m, mold, f = palm_meridian(spec, 65), spec.mold, spec.fingers
+    m, mold, f = cut_meridian(spec), spec.mold, spec.fingers
     D2, H = spec.palm.outer_diameter / 2, spec.palm.chamber_height
     zjb, rim = m.joint.z_bottom, spec.palm.rim_thickness
     insert = palm(spec)

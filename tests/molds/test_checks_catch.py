@@ -84,12 +84,12 @@ def test_sweep_measures_how_far_an_obstacle_stands_ahead():
 def test_core_without_its_roof_is_not_held(berry):
     """The stage-2 core's lobes alone touch the dome and the fins' sides: pushed by the silicone
     away from the dome (a printed core floats), nothing stops it."""
-    from gsgcad.geometry.profile import palm_meridian
+    from gsgcad.molds.features import cut_meridian
     from gsgcad.molds.stage2 import _core_zone
 
     spec, _, s2 = berry
     (_, insert), = s2.inserts
-    bare = _core_zone(spec, palm_meridian(spec, 65), s2.fill_level - 1) - insert - s2.cast
+    bare = _core_zone(spec, cut_meridian(spec), s2.fill_level - 1) - insert - s2.cast
     with pytest.raises(GeometryError, match=r"^stage 2: core is not held in place: moved 0\.3 mm along \[0, 0, -1\] it "
                                             r"runs only 0\.6\d mm3 into the mold \(needs 2\.7\)"):
         check_stage(spec, _with_piece(s2, "core", solid=bare))
