@@ -210,7 +210,10 @@ def _check_held(spec: GripperSpec, stage: Stage) -> dict:
     out = {}
     for name, how in stage.held:
         solid = next(s for n, s in solids if n == name)
-        rest = union(s for n, s in solids if n != name)
+        # only the rest within reach of a move matters: trimmed once to the solid's box grown by
+        # twice the step, each of the moves' booleans works on far fewer triangles
+        lo, hi = np.array(solid.bounding_box()[:3]) - 2 * step, np.array(solid.bounding_box()[3:]) + 2 * step
+        rest = union(s for n, s in solids if n != name) ^ box(*lo, *hi)
         moves = [(f"along {list(d)}", solid.translate([step * c for c in d]))
                  for d in (AXES if how == "all" else AXES[:4])]
         if how == "sideways":

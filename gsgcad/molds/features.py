@@ -48,9 +48,9 @@ def layout(spec: GripperSpec, features: float) -> Layout:
 def cut_meridian(spec: GripperSpec) -> PalmMeridian:
     """The palm meridian the pieces are cut along where they part inside the dome (its
     mid-surface): stations enough that its chords stay within an eighth of the wall of the true
-    mid-surface, so the cut runs inside the silicone. A cut needs no more: each station is a ring
-    of facets on every piece cut along it (65 stations made the stage-1 and stage-2 pieces about
-    twice as many triangles, and their booleans and checks about that much slower)."""
+    mid-surface, so the cut runs inside the silicone. A cut needs no more: its facets lie in the
+    cast, so no piece keeps them, but every boolean through the zones cut along it works on them
+    (65 stations: the same pieces, the checked gsg_paper set 2.43 s instead of 2.01 s)."""
     p = spec.palm
     n = arc_segments(p.sphere_radius, p.wall_thickness / 8, math.asin(p.base_radius / p.sphere_radius))
     return palm_meridian(spec, max(n, 2) + 1)
