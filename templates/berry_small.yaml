@@ -6,7 +6,7 @@ palm:
   wall_thickness: 0.8
   dome_rise: 6.5
   chamber_height: 9.0
-  rim_thickness: 0.6
+  rim_thickness: 0.45
   material: dragon_skin_30
 joint:
   thickness: 1.5

@@ -7,8 +7,9 @@ palm:
   wall_thickness: 1.0       # EST: thin-walled spherical shell
   dome_rise: 9.0            # EST: deep enough to be bistable (shell level: margin ~0.5)
   chamber_height: 12.0      # EST
-  rim_thickness: 0.8        # EST: thin, so the rim can turn and swing the fingers (a stiff rim
-                            # clamps the dome, and a clamped cap is never bistable: DESIGN.md §4)
+  rim_thickness: 0.6        # EST: thin, so the rim can turn and swing the fingers (a stiff rim
+                            # clamps the dome, and a clamped cap is never bistable: DESIGN.md §4);
+                            # at 0.8 the reference level finds this palm monostable, at 0.6 its margin is 0.26
   material: dragon_skin_30  # PAPER: Dragon Skin 30 for the palm
 joint:                      # PAPER: "a thick joint in the inner side of the palm and finger"
   thickness: 2.0            # EST

@@ -6,7 +6,7 @@ palm:
   wall_thickness: 1.5
   dome_rise: 13.0
   chamber_height: 18.0
-  rim_thickness: 1.2
+  rim_thickness: 0.9
   material: dragon_skin_30
 joint:
   thickness: 2.8

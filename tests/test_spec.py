@@ -56,7 +56,7 @@ def test_paper_template_is_the_papers_gripper(templates):
     ("fingers.length", 15.0, "fingers.length: too short to close"),
     ("fingers.width", 26.0, "fingers.width: 3 fingers of this width do not fit"),
     ("palm.wall_thickness", 8.0, "palm.wall_thickness: must be less than half the dome's radius"),
-    ("palm.dome_rise", 11.5, "palm.dome_rise: must be less than"),
+    ("palm.dome_rise", 11.8, "palm.dome_rise: must be less than"),
     ("palm.chamber_height", 6.5, "palm.chamber_height: must be at least dome_rise + wall_thickness"),
     ("cap.ring.thickness", 2.8, "cap.ring.thickness: must leave at least 0.5 mm of cap"),
     ("cap.ring.holes", 20, "cap.ring.holes: 20 holes of 2 mm do not fit"),

@@ -21,6 +21,9 @@ from gsgcad.errors import AnalysisError
 from gsgcad.spec import GripperSpec, spec_from_dict, spec_to_dict
 
 REFERENCE_INDENTER_MM = 1.0  # the reduced levels load the apex by a point: compare like with like
+# Quad9 elements through the dome's thickness: at 2 the reference's own F_min is 2-4 % of F_open
+# off (it converges as ~h^0.7 near the re-entrant corner); at 4 about half that, at 2.3x the time.
+REFERENCE_RESOLUTION = 4
 BENCH_RESOLUTIONS = {"arch": (8, 16, 32, 64), "shell": (8, 16, 32)}
 
 
@@ -63,7 +66,7 @@ def bench(base: GripperSpec, repeat: int = 3, progress=print) -> dict:
     for name, spec in hard_cases(base).items():
         progress(f"reference: {name}")
         try:
-            ref = reference_palm(spec, indenter_radius=REFERENCE_INDENTER_MM)
+            ref = reference_palm(spec, indenter_radius=REFERENCE_INDENTER_MM, resolution=REFERENCE_RESOLUTION)
         except AnalysisError as e:  # the reference could not answer: nothing to measure against here
             reference[name] = {"status": str(e)}
             continue
@@ -126,7 +129,8 @@ def bench_table(result: dict) -> str:
             continue
         lines.append(f"{r['case']:<14}{r['level']:<7}{r['resolution']:>4}{r['wall_time_s']:>9.3f}"
                      f"{fmt(r['opening_rel_error']):>13}{fmt(r['trigger_rel_error']):>12}")
-    lines.append("reference (felupe, axisymmetric Yeoh, 1 mm indenter):")
+    lines.append(f"reference (felupe, axisymmetric Yeoh, {REFERENCE_INDENTER_MM:g} mm indenter, "
+                 f"{REFERENCE_RESOLUTION} elements through the wall):")
     for name, ref in result["reference"].items():
         if ref["status"] != "ok":
             lines.append(f"  {name:<14} reference failed: {ref['status']}")

@@ -92,8 +92,10 @@ def analyze_palm(spec: GripperSpec, level: str | None = None, tolerance: float |
         model_err = form[lv]["rel_error"]
         if model_err >= tol and lv != levels[-1]:
             continue  # this level cannot meet the tolerance at any resolution
-        # a level that cannot meet it anyway is refined only to half the tolerance
-        target = tol - model_err if model_err < tol else tol / 2
+        # A level that cannot meet the tolerance anyway is refined until its discretisation error
+        # is a tenth of its model-form error (or half the tolerance, if that is looser): resolving
+        # it further costs time and buys no accuracy.
+        target = tol - model_err if model_err < tol else max(tol / 2, model_err / 10)
         prev = None
         for n in RESOLUTIONS[lv]:
             run = run_level(spec, lv, n, pressure)

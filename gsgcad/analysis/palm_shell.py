@@ -11,30 +11,50 @@ import numpy as np
 
 from gsgcad.analysis.palm_arch import KPA, TRAVEL
 from gsgcad.geometry.profile import palm_meridian
-from gsgcad.materials import material
+from gsgcad.materials import material, yeoh_constants
 from gsgcad.spec import GripperSpec
 
 
 def shell_case(spec: GripperSpec, dome_elements: int = 32, load: str = "point", harmonics: int | None = None) -> dict:
     """Shell case (gsgcad.mechanics.shell format) with `dome_elements` elements on the dome and the
     rim wall meshed at about the same element length."""
-    m = palm_meridian(spec, dome_elements + 1)
+    m = palm_meridian(spec, 2)
     mat = material(spec.palm.material)
     w = m.rim_wall
     r_wall = (w.r_in + w.r_out) / 2
-    t_wall = w.r_out - w.r_in
-    h = float(np.hypot(np.diff(m.r), np.diff(m.z)).mean())
-    n_wall = max(2, int(np.ceil((w.z_top - m.z[-1]) / h)))
-    wall_z = np.linspace(m.z[-1], w.z_top, n_wall + 1)
-    meridian = np.vstack([np.column_stack([m.r, m.z]), np.column_stack([np.full(n_wall + 1, r_wall), wall_z])])
-    thickness = [float(t) for t in m.thickness[:-1]] + [t_wall] * (n_wall + 1)
+    t, t_wall = float(m.thickness[-1]), w.r_out - w.r_in
+    # The solid palm is no shell where the dome meets the wall. Its vertical section there,
+    # t/cos(phi_rim), is solid: the link across the wall's bottom and the wall's first element up
+    # to the top of that section get its thickness (a thin wall on a thin link would be a hinge
+    # the molded palm does not have). Before the rim, from where the dome's chamber-side skin
+    # meets the wall's inner face, the dome is fused into the wall: its thickness ramps up to the
+    # corner's there. (Against the reference level this halves the trough's error; the opening
+    # force comes out 9-14 % high instead of 6-10 %: the junction is where this level's
+    # model-form error lives.)
+    corner = max(t / np.cos(m.rim_angle), t_wall)
+    phi_f, phi_r = m.fused_angle, m.rim_angle
+    n_fused = min(max(1, round(dome_elements * (phi_r - phi_f) / phi_r)), dome_elements - 1)
+    phi = np.concatenate([np.linspace(0.0, phi_f, dome_elements - n_fused + 1),
+                          np.linspace(phi_f, phi_r, n_fused + 1)[1:]])
+    r, z = m.dome_point(phi)
+    r[-1], z[-1] = m.base_radius, 0.0  # exact rim, as the solid's
+    mid = (phi[:-1] + phi[1:]) / 2
+    dome_t = t + (corner - t) * np.clip((mid - phi_f) / (phi_r - phi_f), 0.0, 1.0)
+    h = float(np.hypot(np.diff(r), np.diff(z)).mean())
+    corner_top = corner / 2
+    n_wall = max(2, int(np.ceil((w.z_top - corner_top) / h)))
+    wall_z = np.concatenate([[0.0], np.linspace(corner_top, w.z_top, n_wall + 1)])
+    meridian = np.vstack([np.column_stack([r, z]), np.column_stack([np.full(wall_z.size, r_wall), wall_z])])
+    thickness = [float(v) for v in dome_t] + [corner, corner] + [t_wall] * n_wall
     case = {
         "meridian": meridian.tolist(),
         "thickness": thickness,
         "E": mat.E, "nu": mat.nu,
+        # silicone membranes strain 10-25 % as the dome everts: the rubber's own law, as the reference's
+        **({"yeoh": list(yeoh_constants(mat))} if mat.elastomer else {}),
         "edges": {"start": "apex", "end": "clamped"},
         "loads": {},
-        "control": {"dof": "apex_z", "max_abs": TRAVEL * m.rise},
+        "control": {"dof": "apex_z", "max_abs": TRAVEL * spec.palm.dome_rise},
         "record": [{"node": dome_elements, "dof": "rot"}],  # the rim's rotation: the fingers' swing
     }
     if load == "point":

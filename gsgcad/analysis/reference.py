@@ -31,9 +31,9 @@ from felupe.tools import fun
 
 from gsgcad.analysis.reference_material import Hyperelastic, hyperelastic
 from gsgcad.analysis.reference_mesh import AXIAL, RADIAL, Rim, palm_mesh
-from gsgcad.analysis.reference_model import PalmModel, palm_model
-from gsgcad.analysis.reference_solver import (Control, Path, PressureLoad, Stroke, _set_values, _values,
-                                              follow_arclength)
+from gsgcad.analysis.reference_model import CLEARANCE, SMOOTHING, PalmModel, palm_model
+from gsgcad.analysis.reference_solver import (Control, Path, PressureLoad, Secant, Stroke, _set_values,
+                                              _values, follow_arclength)
 from gsgcad.analysis.metrics import palm_centre_metrics, pressure_metrics
 from gsgcad.analysis.snap_metrics import first_maximum, path_answer
 from gsgcad.errors import AnalysisError
@@ -82,12 +82,12 @@ def palm_centre_path(model: PalmModel, radius: float, max_displacement: float) -
     step = max_displacement / STEPS
     states = []
 
-    def measure(items):
+    def measure(items, loading):
         def record(lam):
             states.append(_values(model.field))
             r = fun(items, model.field)
             return {"d": _apex_d(model), "F": -float(r[cz].sum()),
-                    "stroke": -float(model.field[0].values[model.centres[items[1] is lower], AXIAL])}
+                    "stroke": -float(model.field[0].values[model.centres[loading], AXIAL])}
         return record
 
     # Phase 1: the upper sphere pushes; both centres move (the lower one is not in contact yet).
@@ -107,23 +107,28 @@ def palm_centre_path(model: PalmModel, radius: float, max_displacement: float) -
         return (after[-1] < NEAR_ZERO * peak[2] or after[-1] > low + 0.25 * (peak[2] - low)
                 or d[-1] >= max_displacement)
 
-    first = follow_arclength(items, model.field, start, stroke, model.free(cz), step, measure(items),
+    first = follow_arclength(items, model.field, start, stroke, model.free(cz), step, measure(items, 0),
                              near_zero, "palm-centre path (pushing)")
     d, F, s = first.column("d"), first.column("F"), first.column("stroke")
     peak = first_maximum(d, F)
     if peak is not None and F[-1] < NEAR_ZERO * peak[2]:
-        # Phase 2: F is about to change sign and the upper sphere would lose the dome. Extrapolate
-        # the path past the zero crossing (which the last two samples predict), put the lower
-        # sphere against the predicted skin there, and go on holding the dome from below.
-        slope = (F[-1] - F[-2]) / (d[-1] - d[-2])
-        target = d[-1] + (max(-F[-1] / slope, 0.0) if slope < 0 else 0.0) + step / 2
-        k = (target - d[-1]) / (d[-1] - d[-2])
-        _set_values(model.field, states[-1] + k * (states[-1] - states[-2]))
-        offset = _touching_offset(model, radius)
+        # Phase 2: F is about to change sign and the upper sphere would lose the dome. From the last
+        # state, put the lower sphere just clear of the skin (as phase 1 starts) and move both
+        # spheres on together: the upper one still pushes while F > 0; at F = 0 the dome crosses
+        # the gap unloaded (the unstable equilibrium) and the lower one takes over, holding it
+        # back. The path goes on from an equilibrium along phase 1's last secant (the lower
+        # sphere's centre shifted with it), by arc length from its first step: past the opening
+        # peak the path may turn back in the spheres' stroke.
+        offset = _touching_offset(model, radius) - CLEARANCE * SMOOTHING * model.palm.thickness
         up = model.field[0].values[model.centres[0], AXIAL]
-        start2 = Control(cz, lambda t: np.array([up, offset - t]), model.free(cz), force_tol=tol)
-        stroke2 = Stroke(cz, np.array([0.0, -1.0]), np.array([up, offset]))
-        items2 = [model.solid, lower]
+        lower_dof = cz[1]
+        x_prev = states[-2].copy()
+        x_prev[lower_dof] = offset + (x_prev[cz[0]] - up)
+        _set_values(model.field, np.where(np.arange(states[-1].size) == lower_dof, offset, states[-1]))
+        start2 = Control(cz, lambda t: np.array([up - t, offset - t]), model.free(cz), force_tol=tol)
+        stroke2 = Stroke(cz, np.array([-1.0, -1.0]), np.array([up, offset]))
+        secant = Secant(x_prev, float(up - x_prev[cz[0]]), first.ds_max)
+        items2 = [model.solid, upper, lower]
 
         def open_state(path: Path) -> bool:
             G = path.column("F")
@@ -132,12 +137,14 @@ def palm_centre_path(model: PalmModel, radius: float, max_displacement: float) -
                     or (low < len(G) - 1 and G[-1] > -NEAR_ZERO * abs(G[low])))
 
         second = follow_arclength(items2, model.field, start2, stroke2, model.free(cz), step,
-                                  measure(items2), open_state, "palm-centre path (held from below)")
-        d2, F2 = second.column("d"), second.column("F")
-        if F2[0] >= 0 or d2[0] <= d[-1]:
-            raise AnalysisError(f"palm-centre path: past d = {d[-1]:.3g} mm the dome did not rest on the "
-                                f"lower sphere (F = {F2[0]:.3g} N at d = {d2[0]:.3g} mm)")
-        d, F, s = np.concatenate([d, d2]), np.concatenate([F, F2]), np.concatenate([s, second.column("stroke")])
+                                  measure(items2, 1), open_state, "palm-centre path (held from below)",
+                                  secant=secant)
+        # its first state is phase 1's last (the lower sphere only just touching)
+        d2, F2, s2 = (second.column(k)[1:] for k in ("d", "F", "stroke"))
+        if not np.any(F2 < 0):
+            raise AnalysisError(f"palm-centre path: past d = {d[-1]:.3g} mm the force did not turn negative "
+                                f"on the lower sphere (F = {F2[-1]:.3g} N at d = {d2[-1]:.3g} mm)")
+        d, F, s = np.concatenate([d, d2]), np.concatenate([F, F2]), np.concatenate([s, s2])
         if F2[-1] < 0 and len(F2) > 1 and F2[-1] > F2[-2]:
             # The last sample is within NEAR_ZERO of the open state: close the lobe linearly.
             d_up = d2[-1] - F2[-1] * (d2[-1] - d2[-2]) / (F2[-1] - F2[-2])

@@ -27,6 +27,7 @@ MAXITER = 12          # Newton iterations before a step is cut back
 GROW, SHRINK = 1.5, 0.5
 MIN_STEP_FRACTION = 1e-4  # of the largest step: below it the path is declared stuck
 MAX_STEPS = 600           # accepted steps of one arc-length path
+BACKTRACK = 4             # halvings of a Newton step that raises the residual
 MAX_TURN = np.radians(20)  # largest angle between successive arc-length secants
 
 
@@ -97,13 +98,25 @@ class Control:
 
 @dataclass
 class Path:
-    """Accepted states: path parameter s and whatever `measure` returned (dicts of floats)."""
+    """Accepted states: path parameter s and whatever `measure` returned (dicts of floats);
+    `ds_max`: an arc-length path's largest step (norm of the free displacements' change, mm)."""
 
     s: list[float] = dc_field(default_factory=list)
     records: list[dict] = dc_field(default_factory=list)
+    ds_max: float = 0.0
 
     def column(self, key: str) -> np.ndarray:
         return np.array([r[key] for r in self.records])
+
+
+@dataclass(frozen=True)
+class Secant:
+    """An earlier state (all unknowns `x`, path parameter `lam`) that gives an arc-length path its
+    first direction, and the path's largest step `ds_max` (mm)."""
+
+    x: np.ndarray
+    lam: float
+    ds_max: float
 
 
 def newton(items, field, free: np.ndarray, force_tol: float, param: Parameter | None = None,
@@ -141,11 +154,31 @@ def newton(items, field, free: np.ndarray, force_tol: float, param: Parameter | 
             raise _NoConvergence("singular tangent")
         u[:] = 0.0
         u[free] = dx[: len(free)]
-        field += u
-        if param is not None:
-            lam += dx[-1]
-            param.set(field, lam)
+        lam = _damped_step(items, field, rows, u, norm, param, lam, dx[-1] if param is not None else 0.0)
     raise _NoConvergence(f"residual {norm:.3g} N after {MAXITER} iterations")
+
+
+def _damped_step(items, field, rows, u, norm, param, lam, dlam) -> float:
+    """Take the Newton step u (and dλ), halved up to BACKTRACK times while it raises the residual
+    norm above `norm`. A rigid sphere's smoothed gap is curved over a few microns only: a full
+    step can jump across it, and undamped Newton then chatters around the equilibrium (as when a
+    sphere is put against the skin mid-path). Returns the new λ."""
+    alpha = 1.0
+    field += u
+    lam += dlam
+    for _ in range(BACKTRACK):
+        if param is not None:
+            param.set(field, lam)
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            trial = np.linalg.norm(fun(items, field)[rows])
+        if np.isfinite(trial) and trial < norm:
+            break
+        alpha /= 2
+        field -= alpha * u
+        lam -= alpha * dlam
+    if param is not None:
+        param.set(field, lam)
+    return lam
 
 
 def _values(field) -> np.ndarray:
@@ -231,7 +264,7 @@ def follow(items, field, control: Control, s_max: float, step: float,
 
 def follow_arclength(items, field, start: Control, param: Parameter, free: np.ndarray, step: float,
                      measure: Callable[[float], dict], done: Callable[[Path], bool], where: str,
-                     max_change: float | None = None) -> Path:
+                     max_change: float | None = None, secant: Secant | None = None) -> Path:
     """Trace a path of `param` by pseudo-arc-length continuation in displacement space, `free`
     (all unknown dofs but λ's own) and λ unknown. It starts with `start` up to s = step/4, for a
     direction; then each step lies on the plane normal to the last secant and its length (norm of
@@ -239,18 +272,32 @@ def follow_arclength(items, field, start: Control, param: Parameter, free: np.nd
     `measure(λ)` is recorded at each state; `path.s` is the start's parameter, then the
     accumulated arc length. `max_change`: the largest change of λ in one step, as a fraction of
     the largest |λ| so far; it keeps a sharp limit point of λ (a snap early on a long path)
-    resolved by several samples instead of stepped over."""
+    resolved by several samples instead of stepped over. `secant`: go on from the current field
+    (first brought to equilibrium at its λ) in the direction from a given earlier state, with no
+    start steps: for a path that continues another where `start`'s control could not move on
+    (a snap-back in the controlled dof)."""
     states = []
 
     def record(lam):
         states.append((_values(field), param.get(field)))
         return measure(lam)
 
-    path = follow(items, field, start, step / 4, step / 4, record, lambda p: False, where,
-                  lam=param.get(field))
-    (x_prev, lam_prev), (x_now, lam) = states[-2:]
-    seg = np.linalg.norm((x_now - x_prev)[free])
-    ds_max = seg * step / (path.s[-1] - path.s[-2])   # the displacement change of a `step` start
+    if secant is None:
+        path = follow(items, field, start, step / 4, step / 4, record, lambda p: False, where,
+                      lam=param.get(field))
+        (x_prev, lam_prev), (x_now, lam) = states[-2:]
+        seg = np.linalg.norm((x_now - x_prev)[free])
+        ds_max = seg * step / (path.s[-1] - path.s[-2])   # the displacement change of a `step` start
+    else:
+        try:
+            newton(items, field, start.free, start.force_tol)
+        except _NoConvergence as exc:
+            raise AnalysisError(f"{where}: no equilibrium at the start of the path ({exc})") from None
+        _accept(items)
+        path = Path([0.0], [record(param.get(field))])
+        (x_now, lam), x_prev, lam_prev, ds_max = states[-1], secant.x, secant.lam, secant.ds_max
+        seg = np.linalg.norm((x_now - x_prev)[free])
+    path.ds_max = ds_max
     ds = seg
     s = path.s[-1]
     lam_top = abs(lam)

@@ -56,6 +56,17 @@ class PalmMeridian:
     def rise(self) -> float:
         return float(self.z[0] - self.z[-1])
 
+    @property
+    def fused_angle(self) -> float:
+        """Mid-surface angle (rad) where the dome's chamber-side skin, of radius R + t/2, meets the
+        rim wall's inner face r = a: from there to the rim the dome is fused into the wall."""
+        t = float(self.thickness[-1])
+        return math.asin(self.base_radius / (self.sphere_radius + t / 2))
+
+    def dome_point(self, phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Mid-surface (r, z) at angles phi (rad) from the apex, mm."""
+        return self.sphere_radius * np.sin(phi), self.center_z + self.sphere_radius * np.cos(phi)
+
 
 def palm_meridian(spec: GripperSpec, stations: int = 33) -> PalmMeridian:
     """The palm's meridian sampled at `stations` points equally spaced in arc length (>= 2)."""

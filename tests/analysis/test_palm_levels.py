@@ -85,11 +85,12 @@ def test_templates_bistable_with_margin_at_shell_level(templates, template):
 
 def test_paper_grasp_with_the_palms_own_drive(templates):
     """Section III of the paper: ~10 N on the 30 mm sphere, clearly less on the 30 mm cube at the same
-    vacuum. With the finger drive taken from the palm model (arch level), the sphere must land within
-    a factor of two of 10 N and the cube below it."""
+    vacuum. With the finger drive taken from the palm model (shell level: the arch's rim springs
+    swing the fingers 70 deg where the shell's rim wall gives 47), the sphere must land within a
+    factor of two of 10 N and the cube below it."""
     from gsgcad.analysis.analyze import grasp_objects
 
-    run = run_level(templates["gsg_paper"], "arch", 16)
+    run = run_level(templates["gsg_paper"], "shell", 16)
     assert 20 < run.metrics["finger_opening_deg"] < 90
     held = {g.name: g for g in grasp_objects(templates["gsg_paper"], run)}
     assert 5.0 <= held["sphere_30"].holding_force_N <= 20.0

@@ -2,9 +2,11 @@
 
 import numpy as np
 import pytest
+from scipy.optimize import brentq
 
-from gsgcad.design.gp_start import fit_monomial, gp_start
-from gsgcad.design.run import run_from_dict
+from gsgcad.analysis.palm import run_level
+from gsgcad.design.gp_start import ELEMENTS, fit_monomial, gp_start
+from gsgcad.design.run import apply, run_from_dict
 from tests.conftest import ROOT
 
 
@@ -19,8 +21,8 @@ def test_fit_recovers_an_exact_monomial():
 
 
 def test_gp_start_near_the_pinned_wall():
-    """Opening force ≥ 0.2 N at the thinnest wall: the pinned wall is about 1.22 mm (the arch's
-    opening force grows as t^2.3, see test_optimize); the fitted GP must land within its fit error."""
+    """Opening force >= 0.2 N at the thinnest wall: the fitted GP must land on the pinned wall
+    (found by bisection on the traced path at the fit's resolution) within its fit error."""
     run = run_from_dict({"base": "templates/gsg_paper.yaml", "variables": {"palm.wall_thickness": [0.9, 1.5]},
                          "targets": {"opening_force_N": {"min": 0.2}},
                          "objective": {"minimize": "palm.wall_thickness"}, "solver": {"gp_samples": 6}}, "gp", ROOT)
@@ -28,4 +30,7 @@ def test_gp_start_near_the_pinned_wall():
     _, a, rms, _ = out["fits"]["opening_force_N"]
     assert 2.0 < a[0] < 3.0  # a thin shell's snap force rises faster than t², slower than t³
     assert out["status"] == "optimal"
-    assert out["x"]["palm.wall_thickness"] == pytest.approx(1.22, rel=2 * rms / a[0] + 0.01)
+    force = lambda t: run_level(apply(run.base, {"palm.wall_thickness": t}), "arch", ELEMENTS,  # noqa: E731
+                                pressure=False).metrics["opening_force_N"] - 0.2
+    t_pinned = brentq(force, 0.9, 1.5, xtol=1e-4)
+    assert out["x"]["palm.wall_thickness"] == pytest.approx(t_pinned, rel=2 * rms / a[0] + 0.01)

@@ -13,9 +13,11 @@ from gsgcad.design import sweep as sweep_mod
 from gsgcad.design.sweep import run_sweep
 from gsgcad.design.sweep_file import sweep_from_dict
 from gsgcad.errors import AnalysisError, InputError
+from gsgcad.spec import load_spec
 from tests.conftest import ROOT
 
 METRICS = ["opening_force_N", "trigger_force_N", "bistable", "bistability_margin"]
+BORDER_BASE = ROOT / "tests" / "design" / "paper_rim08.yaml"  # a base whose bistability border is in the box
 
 
 @pytest.fixture(scope="module")
@@ -40,10 +42,10 @@ def answers(rows):
     return [{k: v for k, v in r.items() if k != "wall_time_s"} for r in rows]
 
 
-def test_sweep_equals_points_run_one_by_one(client, templates, tmp_path):
-    s = make()
+def test_sweep_equals_points_run_one_by_one(client, tmp_path):
+    s = make(base=str(BORDER_BASE))
     result = run_sweep(s, tmp_path / "o", client=client)
-    base = templates["gsg_paper"]
+    base = load_spec(BORDER_BASE)
     assert [r["index"] for r in result.rows] == list(range(6))
     for r, (t, h) in zip(result.rows, [(t, h) for t in (0.8, 1.1, 1.4) for h in (6.0, 9.0)]):
         assert (r["palm.wall_thickness"], r["palm.dome_rise"]) == pytest.approx((t, h), abs=1e-12)
@@ -62,7 +64,7 @@ def test_sweep_equals_points_run_one_by_one(client, templates, tmp_path):
         "index,palm.wall_thickness,palm.dome_rise,status,reason,opening_force_N,trigger_force_N,bistable,"
         "bistability_margin,signed_margin,level,resolution,wall_time_s")
     meta = json.loads((out / "sweep.json").read_text())
-    assert meta["complete"] and meta["counts"] == {"ok": 6} and meta["sweep"]["base"]["name"] == "gsg_paper"
+    assert meta["complete"] and meta["counts"] == {"ok": 6} and meta["sweep"]["base"]["name"] == "paper_rim08"
     assert sorted(p.name for p in (out / "plots").iterdir()) == [
         "bistability_margin.png", "opening_force_N.png", "trigger_force_N.png"]
 

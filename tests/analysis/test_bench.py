@@ -1,0 +1,39 @@
+"""`gsgcad bench`'s error bookkeeping on hand-made rows: what the model-form errors are made of."""
+
+import pytest
+
+from gsgcad.analysis.bench import BENCH_RESOLUTIONS, _errors, bench_table, level_form_errors
+
+
+def test_errors_are_relative_to_the_reference_opening_force():
+    ref = {"opening_force_N": 0.30, "F_min_N": 0.02}  # a monostable reference
+    # a bistable level: its trough is minus its trigger force
+    eo, et = _errors({"opening_force_N": 0.33, "trigger_force_N": 0.10}, ref)
+    assert eo == pytest.approx(0.1) and et == pytest.approx(0.12 / 0.30)
+    # a monostable level reports its positive trough
+    eo, et = _errors({"opening_force_N": 0.27, "trigger_force_N": None, "F_min_N": 0.05}, ref)
+    assert eo == pytest.approx(0.1) and et == pytest.approx(0.1)
+    assert _errors({"opening_force_N": None}, ref) == (None, None)
+
+
+def _row(case, level, n, eo=None, et=None, status="ok"):
+    return {"case": case, "level": level, "resolution": n, "status": status, "wall_time_s": 0.01,
+            "opening_rel_error": eo, "trigger_rel_error": et}
+
+
+def test_model_form_error_is_the_worst_at_the_finest_resolution_and_names_failures():
+    fine_arch, fine_shell = BENCH_RESOLUTIONS["arch"][-1], BENCH_RESOLUTIONS["shell"][-1]
+    rows = [
+        _row("a", "arch", BENCH_RESOLUTIONS["arch"][0], 0.9, 0.9),  # coarse: not the level's form error
+        _row("a", "arch", fine_arch, 0.2, 0.4),
+        _row("b", "arch", fine_arch, 0.5, None),
+        _row("c", "arch", fine_arch, status="no equilibrium"),
+        _row("a", "shell", fine_shell, status="no equilibrium"),
+    ]
+    out = level_form_errors(rows)
+    assert out["arch"]["rel_error"] == pytest.approx(0.5)
+    assert "on a, b" in out["arch"]["source"] and "arch failed on c" in out["arch"]["source"]
+    # a level no geometry answered has no measured error: unknown, never small
+    assert out["shell"]["rel_error"] is None and "shell failed on a" in out["shell"]["source"]
+    table = bench_table({"rows": rows, "reference": {}, "level_errors": out})
+    assert "failed: no equilibrium" in table and "model-form error, shell: unknown" in table
