@@ -43,7 +43,7 @@ class Counter:
 
 def one(run):
     traces = Counter(opt, "_guesses")
-    checks = Counter(opt, "analyze_palm")
+    checks = Counter(opt, "_analysed")
     fits = Counter(opt, "fit")  # closure fits of a holding force (a fit kept inside its box is not one)
     # every grasp closure: traces and fits (grasp_model), verification (analysis.grasp)
     closures = [Counter(grasp_model, "close_on"), Counter(grasp, "close_on")]

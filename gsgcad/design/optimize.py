@@ -12,7 +12,7 @@
    solve's states; the closure it freezes is fitted over the variables at each step's start, and
    a step is judged with its design closed on again (the real contacts and SOCP);
 4. verification: the optimum (and every corner of the robust box) re-analysed with the full traced
-   path (`analysis.palm.analyze_palm`, arch level, at the run's tolerance), and each grasped object
+   path (`_analysed`: arch level, refined to half the run's tolerance), and each grasped object
    by the analysis's own grasp (`palm_drive.finger_drive`, `grasp.grasp`). A target met there,
    within the verification's own discretisation error, is met; otherwise the difference between the
    verified and the casadi value is added to the solve's metric (output space mapping: the casadi
@@ -32,7 +32,7 @@ import numpy as np
 
 from gsgcad.analysis.grasp import grasp
 from gsgcad.analysis.metrics import pressure_metrics
-from gsgcad.analysis.palm import PRESSURE_KEYS, RESOLUTIONS, LevelRun, analyze_palm, richardson
+from gsgcad.analysis.palm import FORCE_KEYS, PRESSURE_KEYS, RESOLUTIONS, LevelRun, level_errors, richardson, run_level
 from gsgcad.analysis.palm_arch import arch_case
 from gsgcad.analysis.palm_drive import finger_drive
 from gsgcad.design.arch_casadi import layout
@@ -53,6 +53,7 @@ STEP_INSIDE = 0.99  # a step shorter than this fraction of the radius ended insi
 MIN_TRUST = 1e-3   # radius below which a rejected step ends the local solve
 TRACE_AGREE = 1e-3  # relative agreement of the solve's metrics and the re-trace's: the same points
                     # (the trace refines critical points only to about 1e-5)
+VERIFY_FRACTION = 0.5  # the verification refines until the discretisation error is this part of its tolerance
 MERIT_SLACK = 1e-9  # relative merit increase still taken as no worse (round-off of the traces)
 
 
@@ -110,13 +111,32 @@ def _objects(run: Run, spec: GripperSpec, r: LevelRun, e_factor: float) -> dict[
 
 
 def _analysed(spec: GripperSpec, tol: float, pressure: bool) -> tuple[LevelRun, dict]:
-    """`analyze_palm` at the arch level to `tol`. The pressure path is traced at the palm-centre
+    """The arch level's palm-centre path refined until its discretisation error (Richardson, as
+    `analysis.palm`) is half of `tol`, or at its finest resolution, and the model record
+    (DESIGN.md §5). The ladder is the verification's own, not `analyze_palm`'s: that one stops a
+    level whose model-form error exceeds the tolerance as soon as refining buys no accuracy against
+    the reference (a user's question), while the verification's question is whether the arch model
+    itself meets the targets, to its own tolerance. The pressure path is traced at the palm-centre
     path's converged resolution and at half of it (its Richardson error joins the record), not up the
     ladder from 8 elements: past its snap a coarse pressure trace can stop (the corrector fails at
     large vacuum on 8 elements, e.g. at wall 1.32 mm, rise 8.6 mm on the paper template) and take the
     whole verification with it although the opening pressure was read before. If the half-resolution
     trace fails, the double one (up to 128 elements) is the comparison instead."""
-    r, model = analyze_palm(spec, level="arch", tolerance=tol, pressure=False)
+    form = level_errors()["arch"]
+    ladder, disc = [], math.inf
+    for n in RESOLUTIONS["arch"]:
+        ladder.append(run_level(spec, "arch", n, pressure=False))
+        if len(ladder) > 1:
+            disc = richardson(ladder[-2].metrics, ladder[-1].metrics, FORCE_KEYS)
+            if disc <= VERIFY_FRACTION * tol:
+                break
+    prev, r = ladder[-2], ladder[-1]
+    known = lambda v: v if math.isfinite(v) else None  # noqa: E731 - JSON has no infinity
+    model = {"level": "arch", "resolution": r.resolution, "estimated_rel_error": known(disc + form["rel_error"]),
+             "tolerance": tol, "tolerance_met": disc + form["rel_error"] <= tol,
+             "discretisation_rel_error": known(disc), "model_form_rel_error": known(form["rel_error"]),
+             "model_form_source": form["source"], "compared_with_resolution": prev.resolution,
+             "wall_time_s": r.wall_time_s + prev.wall_time_s}
     if not pressure:
         return r, model
     traced = {}
@@ -135,7 +155,6 @@ def _analysed(spec: GripperSpec, tol: float, pressure: bool) -> tuple[LevelRun, 
     disc = richardson(pressure_metrics(a), pressure_metrics(b), PRESSURE_KEYS)
     pm = pressure_metrics(traced[r.resolution] if r.resolution in traced else b)
     total = max(model["discretisation_rel_error"] or 0.0, disc)
-    known = lambda v: v if math.isfinite(v) else None  # noqa: E731 - JSON has no infinity
     model = model | {"discretisation_rel_error": known(total),
                      "estimated_rel_error": known(total + (model["model_form_rel_error"] or math.inf)),
                      "pressure_resolutions": [lo, hi]}

@@ -4,7 +4,8 @@ manufacturability limits and a robustness box, validated like specs.
 Every refusal is one `InputError` line `"<run file>: <field.path>: <reason>"`. Variables are dotted
 paths to existing continuous (float) fields of the base spec, with bounds inside that field's own
 valid range; targets bound known metrics (a scene object's metric as `metric.object_name`, for an
-object of the base spec's scene); the objective minimises or maximises a metric or a variable.
+object of the base spec's scene), every one of DESIGN.md §2 but those of NOT_TARGETS, which are
+refused with their reason; the objective minimises or maximises such a metric or a variable.
 Lengths mm, forces N, pressures kPa. Beyond DESIGN.md §6's keys:
 
 ```yaml

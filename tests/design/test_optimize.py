@@ -18,7 +18,7 @@ from scipy.optimize import brentq
 
 from gsgcad.analysis.analyze import grasp_objects
 from gsgcad.analysis.grasp import grasp
-from gsgcad.analysis.palm import analyze_palm, run_level
+from gsgcad.analysis.palm import run_level
 from gsgcad.analysis.palm_drive import finger_drive
 from gsgcad.design.optimize import _analysed, _states, misses, optimize
 from gsgcad.design.run import WALLS, apply, load_run, run_from_dict
@@ -29,6 +29,11 @@ from tests.conftest import ROOT
 GSGCAD = str(Path(sys.executable).with_name("gsgcad"))
 BASE = str(ROOT / "templates" / "gsg_paper.yaml")
 FAST = {"elements": 16, "verify_tolerance": 0.01}  # a coarse solve: the verification corrects it
+
+
+def verified_level(spec, out):
+    """An independent arch-level run of `spec` at the resolution the optimum was verified at."""
+    return run_level(spec, "arch", out.optimum.models[0]["resolution"], pressure=False)
 
 
 def write_run(path: Path, **run) -> Path:
@@ -93,7 +98,7 @@ def test_robust_run_holds_at_every_corner():
     tol = out.optimum.error
     for dt in (-0.05, 0.05):
         corner = apply(out.spec, {"palm.wall_thickness": out.spec.palm.wall_thickness + dt})
-        m = analyze_palm(corner, level="arch", tolerance=0.01, pressure=False)[0].metrics
+        m = verified_level(corner, out).metrics
         assert 0.9 * m["trigger_force_N"] >= 0.02 * (1 - tol)  # the softer silicone, E − 10 %
         assert m["bistability_margin"] >= 0.15 * (1 - tol)
 
@@ -164,8 +169,8 @@ def test_holding_force_target_is_met_by_the_analysis_grasp(rim08):
     out = optimize(run)
     assert out.baseline.metrics["holding_force_N.sphere_30"] < 10.0   # the target was not met to begin with
     assert misses(run, out.optimum) == []
-    # `gsgcad analyze`'s grasp on its palm run (the palm-centre path only: no target needs the pressure path)
-    palm, _ = analyze_palm(out.spec, level="arch", tolerance=0.01, pressure=False)
+    # `gsgcad analyze`'s grasp on a palm run of its own (the palm-centre path: no target needs the pressure one)
+    palm = verified_level(out.spec, out)
     held = next(g for g in grasp_objects(out.spec, palm) if g.name == "sphere_30")
     assert held.holding_force_N >= 10.0 * (1 - out.optimum.error)
     assert held.holding_force_N == pytest.approx(out.optimum.metrics["holding_force_N.sphere_30"], rel=0.01)
@@ -195,7 +200,7 @@ def test_pressure_targets_are_met_at_verification(rim08):
 def test_pressure_verification_reads_the_converged_resolution(templates):
     """The verification's pressure metrics are those of the pressure path traced at the palm-centre
     path's converged resolution, with the Richardson error of that and another resolution."""
-    spec = apply(templates["gsg_paper"], {"palm.wall_thickness": 1.318, "palm.dome_rise": 8.62})
+    spec = apply(templates["gsg_paper"], {"palm.wall_thickness": 1.318, "palm.dome_rise": 8.62, "palm.rim_thickness": 0.8})
     r, model = _analysed(spec, 0.005, True)
     direct = run_level(spec, "arch", r.resolution, pressure=True).metrics
     assert r.metrics["opening_pressure_kPa"] == direct["opening_pressure_kPa"]
@@ -232,7 +237,7 @@ def test_robust_holding_force_holds_at_every_corner(rim08):
     sphere = next(o for o in out.spec.scene.objects if o.name == "sphere_30")
     for dt in (-0.03, 0.03):
         corner = apply(out.spec, {"palm.wall_thickness": out.spec.palm.wall_thickness + dt})
-        palm, _ = analyze_palm(corner, level="arch", tolerance=0.01, pressure=False)
+        palm = verified_level(corner, out)
         drive = finger_drive(corner, palm, math.radians(palm.metrics["finger_opening_deg"]))
         soft = replace(drive, rim_stiffness=0.9 * drive.rim_stiffness, escape_force=0.9 * drive.escape_force)
         assert grasp(corner, sphere, soft).holding_force_N >= 9.0 * (1 - tol)
