@@ -28,8 +28,8 @@ import numpy as np
 from manifold3d import Manifold
 
 from gsgcad.errors import InputError
-from gsgcad.geometry.palm import finger_azimuths, palm, segments
-from gsgcad.geometry.primitives import cylinder, radial_strip, revolve
+from gsgcad.geometry.palm import palm, segments
+from gsgcad.geometry.primitives import cylinder, revolve
 from gsgcad.molds.features import (BOLT_HOLE, KEY_AZIMUTHS, Channel, bolt_holes, block, cut_meridian, gate_size,
                                    key_pair, keys_on_plane, layout, polar, radial_gate, ring_runner, runner_radius,
                                    union)

@@ -27,7 +27,7 @@ from gsgcad.geometry.fingers import fingers
 from gsgcad.geometry.palm import palm, segments
 from gsgcad.geometry.profile import palm_meridian
 from gsgcad.geometry.ring import locating_pins, pin_radius, ring
-from gsgcad.molds.features import cut_meridian, block, bolt_holes, keys_on_plane, layout, solid_cylinder, union
+from gsgcad.molds.features import block, bolt_holes, keys_on_plane, layout, solid_cylinder, union
 from gsgcad.molds.stage import Piece, Stage, welded
 from gsgcad.spec import GripperSpec
 
@@ -53,7 +53,7 @@ def feasible(spec: GripperSpec) -> None:
 
 def stage3(spec: GripperSpec) -> Stage:
     feasible(spec)
-    m, mold, seg = cut_meridian(spec), spec.mold, segments(spec)
+    mold, seg = spec.mold, segments(spec)
     p, c = spec.palm, spec.cap
     D2, H = p.outer_diameter / 2, p.chamber_height
     top = H + c.thickness
