@@ -139,11 +139,9 @@ def palm_centre_path(model: PalmModel, radius: float, max_displacement: float) -
         second = follow_arclength(items2, model.field, start2, stroke2, model.free(cz), step,
                                   measure(items2, 1), open_state, "palm-centre path (held from below)",
                                   secant=secant)
-        # its first state is phase 1's last (the lower sphere only just touching)
+        # its first state is phase 1's last; a trough that stays just above zero (a monostable
+        # palm near the border) is followed the same way until F rises again
         d2, F2, s2 = (second.column(k)[1:] for k in ("d", "F", "stroke"))
-        if not np.any(F2 < 0):
-            raise AnalysisError(f"palm-centre path: past d = {d[-1]:.3g} mm the force did not turn negative "
-                                f"on the lower sphere (F = {F2[-1]:.3g} N at d = {d2[-1]:.3g} mm)")
         d, F, s = np.concatenate([d, d2]), np.concatenate([F, F2]), np.concatenate([s, s2])
         if F2[-1] < 0 and len(F2) > 1 and F2[-1] > F2[-2]:
             # The last sample is within NEAR_ZERO of the open state: close the lobe linearly.

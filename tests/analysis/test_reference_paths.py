@@ -43,8 +43,8 @@ def paper(templates):
 
 
 def test_paper_template_reference_metrics(paper):
-    """The CI reference case: the metrics come from the traced path, carry their model, and the
-    two resolutions agree to a few percent."""
+    """The CI reference case: the metrics come from the traced path, carry their model, the two
+    resolutions agree to a few percent, and the paper template is bistable with margin."""
     m = paper
     d, F = m["path"]["d_mm"], m["path"]["F_N"]
     assert m["model"]["level"] == "reference" and m["model"]["library"].startswith("felupe ")
@@ -58,6 +58,9 @@ def test_paper_template_reference_metrics(paper):
     assert m["bistability_margin"] == (-m["F_min_N"] / m["opening_force_N"] if m["bistable"] else 0.0)
     assert m["opening_pressure_kPa"] > 0
     assert np.all(np.diff(m["pressure_path"]["d_mm"][:5]) > 0)
+    # the default template is bistable with margin at this level too, by more than its own error
+    # (the margin is -F_min / F_open, and F_min's error is relative to F_open)
+    assert m["bistable"] and m["bistability_margin"] - m["model"]["rel_error_by_metric"]["F_min_N"] >= 0.1
 
 
 @pytest.mark.slow
