@@ -145,9 +145,29 @@ def _collar_plane(spec: GripperSpec) -> float:
     return max(_chamber_bottom(spec) / 2, palm_meridian(spec, 2).joint.z_bottom + spec.mold.wall)
 
 
+def roof_bearing(spec: GripperSpec) -> float:
+    """Plan area of the shell's fins that the core's roof rests on, mm²: inside the roof's radius,
+    each finger's sector less its strip of the core (the finger's width and SIDE each side)."""
+    f = spec.fingers
+    r_roof, h = spec.palm.base_radius - 0.5, math.pi / f.count
+    disc = CrossSection.circle(r_roof, segments(spec))
+    fan = np.array([[0.0, 0.0]] + [[2 * r_roof * math.cos(a), 2 * r_roof * math.sin(a)]
+                                   for a in np.linspace(-h, h, 9)])
+    half = f.width / 2 + SIDE
+    strip = CrossSection.square([2 * r_roof + 2, 2 * half]).translate([-1.0, -half])
+    return f.count * ((CrossSection([fan]) ^ disc) - strip).area()
+
+
 def feasible(spec: GripperSpec) -> None:
     """Refuse (InputError naming the stage and the fields) a spec this stage cannot mold."""
     f = spec.fingers
+    bearing, need = roof_bearing(spec), spec.mold.key_diameter ** 2
+    if bearing < need:
+        # the held check's measure: the core must bear on a key's footprint (checks._check_held)
+        raise InputError(f"stage 2: the finger mold's core would rest on only {bearing:.1f} mm2 of the shell "
+                         f"between the fingers (at least mold.key_diameter^2 = {need:g} mm2): {f.count} fingers of "
+                         f"{f.width:g} mm leave too little room between them on the palm; lower fingers.width "
+                         f"or fingers.count")
     if _collar_plane(spec) >= _chamber_bottom(spec) - 0.1:
         raise InputError(f"stage 2: joint.length ({spec.joint.length:g} mm) is too short for a {spec.mold.wall:g} mm "
                          f"mold wall above the finger roots below the palm's chamber")

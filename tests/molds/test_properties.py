@@ -3,8 +3,9 @@ refused with a message naming the stage and the spec field that keeps it from be
 
 Two samples, both drawn from every valid spec (tests/strategies.py, no cap on any dimension):
 - as drawn: about four in five are refused (mostly fingers too wide for a core beside thin joints,
-  joints too short for a wall above the finger roots, or ring holes too few or too small for the
-  cap mold's locating pins); the rest must mold;
+  joints too short for a wall above the finger roots, ring holes too few or too small for the
+  cap mold's locating pins, or fingers leaving the core's roof too little to rest on); the rest
+  must mold;
 - with room for the molds (the refusals' own conditions lifted: long joints, a deep chamber,
   fingers within the core's width limit): every one must mold, refusal is a failure.
 
@@ -18,7 +19,7 @@ from hypothesis import HealthCheck, assume, given, seed, settings
 
 from gsgcad.errors import InputError
 from gsgcad.molds import mold_set
-from gsgcad.molds.stage2 import finger_width_limit
+from gsgcad.molds.stage2 import finger_width_limit, roof_bearing
 from gsgcad.molds.stage3 import MIN_PIN
 from gsgcad.spec import spec_from_dict
 from tests.strategies import valid_spec_dicts
@@ -75,6 +76,9 @@ def test_valid_specs_with_room_mold(d):
         spec = spec_from_dict(d)
     except InputError:  # wider ring holes may no longer fit the ring (spec.py's rule): not this test's
         assume(False)
+    # the one refusal that depends on several fields at once (wide fingers, many, on a small palm
+    # leave the core's roof too little to rest on): left out here, tested in test_refusals
+    assume(roof_bearing(spec) >= spec.mold.key_diameter ** 2)
     _passes(spec, mold_set(spec))
 
 

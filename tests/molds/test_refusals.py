@@ -61,3 +61,21 @@ def test_ring_holes_too_small_for_pins(templates):
     with pytest.raises(InputError, match=r"^stage 3: cap\.ring\.hole_diameter \(1 mm\) is too small for the ring's "
                                          r"locating pins: a pin 0\.4 mm narrower \(mold\.clearance\) is 0\.6 mm"):
         mold_set(spec)
+
+
+def test_fingers_leaving_the_core_too_little_to_rest_on():
+    """Six 4 mm fingers on a 14 mm palm (found by the random survey): between them the shell's
+    fins under the core's roof are 6.2 mm2 in all, less than a key's footprint (the held check
+    measured 2.3 mm3 for a 0.3 mm move, 2.7 needed)."""
+    d = {"name": "h",
+         "palm": {"outer_diameter": 14.0, "wall_thickness": 0.4, "dome_rise": 0.696, "chamber_height": 8.56,
+                  "rim_thickness": 1.0},
+         "joint": {"thickness": 0.8, "length": 4.0},
+         "fingers": {"count": 6, "length": 22.356, "width": 4.062, "root_thickness": 1.482, "tip_thickness": 0.444,
+                     "curl_deg": 36.0, "gap": 0.409},
+         "cap": {"thickness": 1.5, "port_diameter": 1.992, "ring": {"holes": 2, "hole_diameter": 1.829, "thickness": 0.871}}}
+    with pytest.raises(InputError, match=r"^stage 2: the finger mold's core would rest on only 6\.\d mm2 of the shell .* "
+                                         r"\(at least mold\.key_diameter\^2 = 9 mm2\): 6 fingers of 4\.062 mm"):
+        mold_set(spec_from_dict(d))
+    d["fingers"]["count"] = 4  # wider gaps between the fingers: it molds
+    assert [cs.stage.number for cs in mold_set(spec_from_dict(d))] == [1, 2, 3]
