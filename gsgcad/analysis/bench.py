@@ -87,7 +87,7 @@ def bench(base: GripperSpec, repeat: int = 3, progress=print) -> dict:
                              "wall_time_s": statistics.median(r.wall_time_s for r in runs),
                              "opening_rel_error": eo, "trigger_rel_error": et,
                              "opening_force_N": m["opening_force_N"], "F_min_N": m["F_min_N"]})
-    return {"reference": reference, "rows": rows, "level_errors": level_form_errors(rows)}
+    return {"reference": reference, "rows": rows, "level_errors": level_form_errors(rows, reference)}
 
 
 def _trough(run) -> float | None:
@@ -96,9 +96,10 @@ def _trough(run) -> float | None:
     return read_path(run.point)[2].trough
 
 
-def level_form_errors(rows: list[dict]) -> dict:
+def level_form_errors(rows: list[dict], reference: dict | None = None) -> dict:
     """Each level's worst error over the geometries at its finest benched resolution; a geometry it
-    could not answer is named in `source` (its error there is unknown, not small)."""
+    or the reference could not answer is named in `source` (its error there is unknown, not small)."""
+    unmeasured = sorted(k for k, v in (reference or {}).items() if v.get("status") != "ok")
     out = {}
     for level, resolutions in BENCH_RESOLUTIONS.items():
         finest = [r for r in rows if r["level"] == level and r["resolution"] == resolutions[-1]]
@@ -109,6 +110,8 @@ def level_form_errors(rows: list[dict]) -> dict:
                   f"{resolutions[-1]} elements on {', '.join(sorted(r['case'] for r in ok)) or 'no geometry'}")
         if failed:
             source += f"; {level} failed on {', '.join(failed)}"
+        if unmeasured:
+            source += f"; the reference failed on {', '.join(unmeasured)}"
         out[level] = {"rel_error": max(errs) if errs else None, "source": source}
     return out
 

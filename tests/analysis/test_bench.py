@@ -30,8 +30,9 @@ def test_model_form_error_is_the_worst_at_the_finest_resolution_and_names_failur
         _row("c", "arch", fine_arch, status="no equilibrium"),
         _row("a", "shell", fine_shell, status="no equilibrium"),
     ]
-    out = level_form_errors(rows)
+    out = level_form_errors(rows, {"a": {"status": "ok"}, "d": {"status": "no equilibrium"}})
     assert out["arch"]["rel_error"] == pytest.approx(0.5)
+    assert out["arch"]["source"].endswith("the reference failed on d")
     assert "on a, b" in out["arch"]["source"] and "arch failed on c" in out["arch"]["source"]
     # a level no geometry answered has no measured error: unknown, never small
     assert out["shell"]["rel_error"] is None and "shell failed on a" in out["shell"]["source"]
