@@ -26,18 +26,21 @@ def _loaded_cap() -> dict:
     return case
 
 
-def test_tangent_matches_central_differences_at_a_deformed_state():
-    model, _ = build(_loaded_cap())
-    u = np.random.default_rng(0).normal(size=model.free.size) * 0.3  # large rotations too
-    lam = 0.7
-    _, K = model.assemble(u, lam)
-    K = K.toarray()
-    h = 1e-6
+def tangent_and_differences(model, u: np.ndarray, lam: float, h: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
+    """The model's tangent at (u, lam) and its central differences of the residual."""
+    K = model.assemble(u, lam)[1].toarray()
     fd = np.empty_like(K)
     for j in range(u.size):
         e = np.zeros(u.size)
         e[j] = h
         fd[:, j] = (model.assemble(u + e, lam)[0] - model.assemble(u - e, lam)[0]) / (2 * h)
+    return K, fd
+
+
+def test_tangent_matches_central_differences_at_a_deformed_state():
+    model, _ = build(_loaded_cap())
+    u = np.random.default_rng(0).normal(size=model.free.size) * 0.3  # large rotations too
+    K, fd = tangent_and_differences(model, u, 0.7)
     assert np.abs(K - fd).max() <= 1e-7 * np.abs(K).max()
     # the load is -dr/dlam (the residual is linear in lam)
     r0, r1 = model.assemble(u, 0.0)[0], model.assemble(u, 1.0)[0]

@@ -8,7 +8,7 @@ import pytest
 from gsgcad.mechanics import analyze_shell
 from gsgcad.mechanics.shell_model import build
 
-from .test_shell_element import _loaded_cap
+from .test_shell_element import _loaded_cap, tangent_and_differences
 
 R0, T0 = 10.0, 0.1  # balloon mid-surface radius and wall, mm (R/t = 100: membrane dominated)
 
@@ -64,14 +64,7 @@ def test_yeoh_balloon_follows_the_closed_form_path_and_linear_membrane_does_not(
 def test_yeoh_tangent_matches_central_differences_at_a_deformed_state():
     model, _ = build({**_loaded_cap(), "yeoh": [0.15, 0.01, 0.002]})
     u = np.random.default_rng(1).normal(size=model.free.size) * 0.2
-    _, K = model.assemble(u, 0.7)
-    K = K.toarray()
-    h = 1e-6
-    fd = np.empty_like(K)
-    for j in range(u.size):
-        e = np.zeros(u.size)
-        e[j] = h
-        fd[:, j] = (model.assemble(u + e, 0.7)[0] - model.assemble(u - e, 0.7)[0]) / (2 * h)
+    K, fd = tangent_and_differences(model, u, 0.7)
     assert np.abs(K - fd).max() <= 1e-6 * np.abs(K).max()
 
 
