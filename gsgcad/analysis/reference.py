@@ -218,7 +218,8 @@ def reference_palm(spec: GripperSpec, *, indenter_radius: float | None = None, r
     scene object, else half the dome's base radius); small radii give the point-load case.
     `resolution`: quad9 elements through the dome's thickness, even; the error estimate also runs
     half of it, and a quarter when that is a whole number (then the convergence order of each
-    metric is measured instead of assumed). `max_displacement` (mm, default 2.5 x dome rise): the
+    metric is measured instead of assumed; if the quarter cannot follow the path, assumed, and
+    `model.error_method` says why). `max_displacement` (mm, default 2.5 x dome rise): the
     longest apex travel traced. `law`: the silicone (default: the palm material's Yeoh fit, see
     `hyperelastic`). `rim`: "wall" (the gripper: the rim wall bonded to the cap), or the dome alone
     "clamped" or on a "roller" (see `palm_mesh`). Raises AnalysisError when a path cannot be
@@ -230,8 +231,17 @@ def reference_palm(spec: GripperSpec, *, indenter_radius: float | None = None, r
         raise ValueError("indenter_radius must be positive")
     law = hyperelastic(material(spec.palm.material)) if law is None else law
     reach = 2.5 * spec.palm.dome_rise if max_displacement is None else float(max_displacement)
-    levels = [resolution, resolution // 2] + ([resolution // 4] if resolution % 4 == 0 else [])
+    levels = [resolution, resolution // 2]
     runs = [_run(spec, law, r, radius, reach, rim) for r in levels]
+    quarter_failed = ""
+    if resolution % 4 == 0:
+        # the quarter resolution only measures the convergence order; one element through a thick
+        # wall may not follow the path where the finer meshes do: then the order is assumed
+        try:
+            runs.append(_run(spec, law, resolution // 4, radius, reach, rim))
+            levels.append(resolution // 4)
+        except AnalysisError as e:
+            quarter_failed = f"; resolution {resolution // 4} failed ({e})"
     mf = runs[0]["metrics"]
     f_open = mf["opening_force_N"]
     # F_min's error is relative to F_open: near the monostable border F_min itself is near zero
@@ -259,6 +269,6 @@ def reference_palm(spec: GripperSpec, *, indenter_radius: float | None = None, r
                         for r, run in zip(levels[1:], runs[1:])],
             "error_method": f"Richardson over resolutions {', '.join(map(str, levels))}; order "
                             + ", ".join(f"{k} {o:.2g}" for k, (_, o) in estimates.items() if o is not None)
-                            + (" (measured)" if len(levels) == 3 else " (assumed)"),
+                            + (" (measured)" if len(levels) == 3 else " (assumed)") + quarter_failed,
         },
     }

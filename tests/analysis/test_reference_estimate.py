@@ -1,0 +1,42 @@
+"""The reference level's error estimate on synthetic runs converging as h^p: Richardson with the
+measured order over three resolutions, the assumed order when the coarsest cannot follow the path."""
+
+import pytest
+
+from gsgcad.analysis import reference
+from gsgcad.errors import AnalysisError
+
+
+def _fake_run(order: float, failing: int | None = None):
+    def run(spec, law, resolution, radius, reach, rim):
+        if resolution == failing:
+            raise AnalysisError("palm-centre path (pushing): the path turns too sharply")
+        h = 1.0 / resolution
+        m = {"opening_force_N": 1.0 + 0.4 * h**order, "F_min_N": -0.2 + 0.1 * h**order,
+             "opening_pressure_kPa": 2.0 + 0.8 * h**order}
+        path = {"d_mm": [0.0, 1.0], "F_N": [0.0, 1.0], "stroke_mm": [0.0, 1.0], "elements": 10 * resolution}
+        return {"metrics": m, "centre": path, "pressure": {"d_mm": [0.0], "p_kPa": [0.0]}, "wall_time_s": 0.1}
+    return run
+
+
+def test_three_resolutions_measure_the_order_and_extrapolate_exactly(monkeypatch, templates):
+    monkeypatch.setattr(reference, "_run", _fake_run(2.0))
+    m = reference.reference_palm(templates["gsg_paper"], resolution=4)
+    exact = 0.4 * (1 / 4**2)  # F_open's own error at resolution 4
+    assert m["model"]["rel_error_by_metric"]["opening_force_N"] == pytest.approx(exact / m["opening_force_N"])
+    assert "(measured)" in m["model"]["error_method"] and len(m["model"]["coarser"]) == 2
+
+
+def test_a_coarsest_mesh_that_fails_leaves_the_order_assumed_and_says_why(monkeypatch, templates):
+    monkeypatch.setattr(reference, "_run", _fake_run(2.0, failing=1))
+    m = reference.reference_palm(templates["gsg_paper"], resolution=4)
+    change = 0.4 * (1 / 2**2 - 1 / 4**2)  # order 1 assumed: the whole change is the error
+    assert m["model"]["rel_error_by_metric"]["opening_force_N"] == pytest.approx(change / m["opening_force_N"])
+    assert "(assumed); resolution 1 failed (palm-centre path" in m["model"]["error_method"]
+    assert [c["resolution"] for c in m["model"]["coarser"]] == [2]
+
+
+def test_a_failing_half_resolution_is_no_answer(monkeypatch, templates):
+    monkeypatch.setattr(reference, "_run", _fake_run(2.0, failing=2))
+    with pytest.raises(AnalysisError, match="turns too sharply"):
+        reference.reference_palm(templates["gsg_paper"], resolution=4)
