@@ -90,3 +90,14 @@ def test_opening_force_converges_with_the_mesh(templates, paper):
     f4 = palm_centre_metrics(path_answer(path["d_mm"], path["F_N"]))["opening_force_N"]
     assert abs(f4 - f2) < 0.5 * abs(f2 - f1)
     assert abs(f4 - f2) / f4 < paper["model"]["rel_error_by_metric"]["opening_force_N"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("template", ["berry_small", "large_50"])
+def test_other_templates_are_bistable_with_margin_at_the_reference_level(templates, template):
+    """The other templates, loaded by their own first scene object: bistable by a margin of 0.1
+    beyond the reference's own error in F_min (4 elements through the wall: one element cannot
+    follow the large palm's path, so its order is assumed)."""
+    m = reference_palm(templates[template], resolution=4)
+    assert m["bistable"]
+    assert m["bistability_margin"] - m["model"]["rel_error_by_metric"]["F_min_N"] >= 0.1
