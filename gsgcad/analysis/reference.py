@@ -121,10 +121,10 @@ def palm_centre_path(model: PalmModel, radius: float, max_displacement: float) -
         # peak the path may turn back in the spheres' stroke.
         offset = _touching_offset(model, radius) - CLEARANCE * SMOOTHING * model.palm.thickness
         up = model.field[0].values[model.centres[0], AXIAL]
-        lower_dof = cz[1]
-        x_prev = states[-2].copy()
-        x_prev[lower_dof] = offset + (x_prev[cz[0]] - up)
-        _set_values(model.field, np.where(np.arange(states[-1].size) == lower_dof, offset, states[-1]))
+        x_now, x_prev = states[-1].copy(), states[-2].copy()
+        x_now[cz[1]] = offset
+        x_prev[cz[1]] = offset + (x_prev[cz[0]] - up)
+        _set_values(model.field, x_now)
         start2 = Control(cz, lambda t: np.array([up - t, offset - t]), model.free(cz), force_tol=tol)
         stroke2 = Stroke(cz, np.array([-1.0, -1.0]), np.array([up, offset]))
         secant = Secant(x_prev, float(up - x_prev[cz[0]]), first.ds_max)

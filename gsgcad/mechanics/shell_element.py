@@ -127,8 +127,6 @@ class Mesh:
         ddd = np.array([[0.0, 4.0, 0.0], [4.0, 0.0, 0.0], [0.0, 0.0, -2.0]])
         dii = 2.0 * dd[:, :, None] * dd[:, None, :] / d[:, None, None] ** 3 - ddd / d[:, None, None] ** 2
         t0 = self.t[:, None]
-        sig = sig.copy()
-        cmat = cmat.copy()
         sig[:, 0:3] = t0 * w1[:, None] * di
         cmat[:, 0:3, 0:3] = t0[:, :, None] * (w2[:, None, None] * di[:, :, None] * di[:, None, :]
                                                + w1[:, None, None] * dii)

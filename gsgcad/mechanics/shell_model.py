@@ -284,8 +284,7 @@ def _yeoh(case: dict) -> tuple[float, float, float] | None:
     c = case["yeoh"]
     if not isinstance(c, list) or len(c) != 3:
         raise InputError(f"yeoh: expected [C10, C20, C30] in MPa, got {c!r}")
-    out = (_num(c[0], "yeoh[0]", positive=True), _num(c[1], "yeoh[1]"), _num(c[2], "yeoh[2]"))
-    return out
+    return _num(c[0], "yeoh[0]", positive=True), _num(c[1], "yeoh[1]"), _num(c[2], "yeoh[2]")
 
 
 def build(case: dict) -> tuple[ShellModel, float]:
