@@ -13,7 +13,7 @@ palm → holding-force map a closed form once the closure (contacts, deflections
    a sphere, a cylinder caged by all) exactly s(M) = C · M for every drive. C = s(M₀)/M₀,min is
    read from ONE solve of the real SOCP at the linearisation design (no finite differences). For an
    asymmetric closure C · M_min is exact at the linearisation design and a lower bound beyond it.
-2. The limits are the drive's closed form (`grasp.finger_moments`, `palm_drive.finger_drive`):
+2. The limits are the drive's closed form (`grasp.finger_moments`, `palm_drive.drive_terms`):
    M = k d + v |p| (pinch, envelop) or max(k d, min(k e, snap)) + v |p| (cage), with the finger's
    deflection d and escape angle e from the closure (rad), the vacuum p (kPa) and
        lever = stroke / θ,  k = k_apex lever² / n,  v = 0.001 V_swept / θ / n,  snap = F_open lever / n,
@@ -47,7 +47,6 @@ from scipy.stats import qmc
 from gsgcad.analysis.contact import close_on
 from gsgcad.analysis.grasp import G, FingerDrive, finger_moments
 from gsgcad.analysis.grasp_socp import max_load
-from gsgcad.analysis.palm_arch import KPA
 from gsgcad.analysis.shapes import solid
 from gsgcad.errors import InputError
 from gsgcad.spec import GripperSpec
@@ -99,17 +98,6 @@ def split(name: str) -> tuple[str, str]:
     return metric, obj
 
 
-def drive_terms(k_apex, stroke, theta, f_open, dome_rise, base_radius, count: int):
-    """(k, v, snap, lever): rim stiffness N·mm/rad, vacuum moment N·mm/kPa, snap moment N·mm and
-    escape lever mm/rad of each finger, as `palm_drive.finger_drive` makes them, from the palm centre's
-    initial stiffness k_apex (N/mm), the open state's stroke (mm) and rim rotation theta (rad > 0),
-    the opening force f_open (N) and the dome (mm). Plain arithmetic: floats or casadi expressions."""
-    lever = stroke / theta
-    R = (base_radius * base_radius + dome_rise * dome_rise) / (2 * dome_rise)
-    swept = 2 * math.pi * dome_rise * dome_rise * (3 * R - dome_rise) / 3   # palm_drive.swept_volume
-    return k_apex * lever * lever / count, KPA * swept / theta / count, f_open * lever / count, lever
-
-
 def holding(params, k, v, snap, vacuum_kPa: float, x=None, e_factor=1.0):
     """C · M of the binding finger (N), M from the closure `params` (GraspLin.params, its C, d, e
     moved linearly from the design it was closed at to design x, mm) and the drive terms; e_factor
@@ -120,14 +108,6 @@ def holding(params, k, v, snap, vacuum_kPa: float, x=None, e_factor=1.0):
         dx = [x[i] - params[6 + i] for i in range(nv)]
         C, d, e = (q + sum(params[6 + nv * (1 + j) + i] * dx[i] for i in range(nv)) for j, q in enumerate((C, d, e)))
     return C * (e_factor * (wd * k * d + we * k * e + ws * snap) + v * abs(vacuum_kPa))
-
-
-def model_drive(spec: GripperSpec, k_apex: float, stroke: float, theta: float, f_open: float) -> FingerDrive:
-    """The FingerDrive of these palm quantities (same formulas as the casadi model)."""
-    k, v, _, lever = drive_terms(k_apex, stroke, theta, f_open, spec.palm.dome_rise, spec.palm.base_radius,
-                                 spec.fingers.count)
-    return FingerDrive(rim_stiffness=k, vacuum_moment=v, escape_force=f_open, escape_lever=lever,
-                       opening_deg=math.degrees(theta))
 
 
 def linearise(spec: GripperSpec, obj_name: str, drive: FingerDrive) -> GraspLin:

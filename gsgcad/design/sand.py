@@ -37,8 +37,9 @@ import casadi as ca
 import numpy as np
 
 from gsgcad.analysis.grasp import G
+from gsgcad.analysis.palm_drive import drive_terms
 from gsgcad.design.arch_casadi import PALM_FIELDS, ArchLayout, palm_vector, residual
-from gsgcad.design.grasp_model import ELASTIC, HOLD_METRICS, drive_terms, holding, n_params, split
+from gsgcad.design.grasp_model import ELASTIC, HOLD_METRICS, holding, n_params, split
 from gsgcad.design.run import WALLS, Run, spec_value
 from gsgcad.design.warm import Guess, opening_role
 

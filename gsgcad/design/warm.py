@@ -28,8 +28,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from gsgcad.analysis.palm_arch import TRAVEL, arch_case
+from gsgcad.analysis.palm_drive import drive_of
 from gsgcad.design.arch_casadi import ArchLayout, linear_state, palm_vector
-from gsgcad.design.grasp_model import ELASTIC, HOLD_METRICS, GraspLin, linearise, model_drive
+from gsgcad.design.grasp_model import ELASTIC, HOLD_METRICS, GraspLin, linearise
 from gsgcad.design.grasp_model import value as grasp_value
 from gsgcad.errors import AnalysisError
 from gsgcad.mechanics.case import parse_case
@@ -158,8 +159,9 @@ def grasp_guesses(spec: GripperSpec, point: dict[str, Guess], lay: ArchLayout, o
 
 
 def finger_drive(spec: GripperSpec, point: dict[str, Guess], lay: ArchLayout):
-    """The grasp's FingerDrive of these palm-centre points (`grasp_model.model_drive`)."""
-    return model_drive(spec, apex_stiffness(point, lay.control), point["open"].travel(lay.control),
+    """The grasp's FingerDrive of these palm-centre points (`palm_drive.drive_of`, the formulas the
+    SAND model writes in casadi)."""
+    return drive_of(spec, apex_stiffness(point, lay.control), point["open"].travel(lay.control),
                        rim_rotation(point, lay), point[opening_role(point)].lam)
 
 

@@ -10,10 +10,10 @@ import pytest
 
 from gsgcad.analysis.grasp import grasp
 from gsgcad.analysis.palm import analyze_palm
-from gsgcad.analysis.palm_drive import apex_stiffness, finger_drive
+from gsgcad.analysis.palm_drive import apex_stiffness, drive_of, finger_drive
 from gsgcad.design import grasp_model
 from gsgcad.design.arch_casadi import layout
-from gsgcad.design.grasp_model import holding, linearise, min_opening, model_drive
+from gsgcad.design.grasp_model import holding, linearise, min_opening
 from gsgcad.design.run import run_from_dict
 from gsgcad.design.sand import Sand
 from gsgcad.design.warm import guess_metrics, warm_start
@@ -30,8 +30,8 @@ def paper(templates):
 def test_drive_formulas_are_the_analysis_ones(paper):
     spec, run, drive = paper
     m = run.metrics
-    mine = model_drive(spec, apex_stiffness(run.point), m["open_stroke_mm"], math.radians(m["finger_opening_deg"]),
-                       m["opening_force_N"])
+    mine = drive_of(spec, apex_stiffness(run.point), m["open_stroke_mm"], math.radians(m["finger_opening_deg"]),
+                    m["opening_force_N"])
     for f in ("rim_stiffness", "vacuum_moment", "escape_force", "escape_lever", "opening_deg"):
         assert getattr(mine, f) == pytest.approx(getattr(drive, f), rel=1e-12), f
 
