@@ -141,11 +141,14 @@ def _cmd_bench(args) -> int:
     from gsgcad.io.outdir import atomic_dir, check_target
     from gsgcad.spec import load_spec
 
-    spec = load_spec(args.spec or Path(__file__).resolve().parents[1] / "templates" / "gsg_paper.yaml")
+    templates = Path(__file__).resolve().parents[1] / "templates"
+    spec = load_spec(args.spec or templates / "gsg_paper.yaml")
+    # the other templates: geometries no level's constants were fitted on
+    held_out = {s.name: s for s in map(load_spec, sorted(templates.glob("*.yaml"))) if s.name != spec.name}
     if args.output:
         check_target(args.output, args.force)
     progress = (lambda msg: None) if args.json else (lambda msg: print(f"... {msg}", file=sys.stderr, flush=True))
-    result = bench(spec, repeat=args.repeat, progress=progress)
+    result = bench(spec, repeat=args.repeat, progress=progress, held_out=held_out)
     if args.output:
         from gsgcad.report.bench_plot import plot_bench
 

@@ -3,10 +3,12 @@ reference level on the default template and three hard geometries.
 
 Errors: opening_rel_error = |F_open − F_open,ref| / F_open,ref; trigger_rel_error =
 |F_min − F_min,ref| / F_open,ref, i.e. the trough's error relative to the opening force, so it stays
-defined where a level or the reference is monostable (F_min > 0, no trigger force). Times: median
-wall time of `repeat` runs of both paths (palm centre and pressure) in this process.
-The worst error of each level at its finest resolution is that level's model-form error, which
-`analyze_palm` adds to its Richardson estimate (`level_errors.json`).
+defined where a level or the reference is monostable (F_min > 0, no trigger force);
+pressure_rel_error = |p_open − p_open,ref| / p_open,ref. Times: median wall time of `repeat` runs of
+both paths (palm centre and pressure) in this process.
+The worst error of each level at its finest resolution, over the hard geometries and the held-out
+ones (geometries no constant of a level was fitted on: the other templates), is that level's
+model-form error, which `analyze_palm` adds to its Richardson estimate (`level_errors.json`).
 """
 
 from __future__ import annotations
@@ -60,19 +62,26 @@ def _errors(m: dict, ref: dict) -> tuple[float | None, float | None]:
     return abs(fo - fr) / fr, trig
 
 
-def bench(base: GripperSpec, repeat: int = 3, progress=print) -> dict:
-    """Reference metrics per case and one row per (case, level, resolution)."""
+def _pressure_error(m: dict, ref: dict) -> float | None:
+    p, pr = m.get("opening_pressure_kPa"), ref.get("opening_pressure_kPa")
+    return None if p is None or pr is None else abs(p - pr) / pr
+
+
+def bench(base: GripperSpec, repeat: int = 3, progress=print, held_out: dict[str, GripperSpec] | None = None) -> dict:
+    """Reference metrics per case and one row per (case, level, resolution): the hard cases of
+    `base` and the `held_out` geometries (by name)."""
     reference, rows = {}, []
-    for name, spec in hard_cases(base).items():
+    held_out = held_out or {}
+    for name, spec in (hard_cases(base) | held_out).items():
         progress(f"reference: {name}")
         try:
             ref = reference_palm(spec, indenter_radius=REFERENCE_INDENTER_MM, resolution=REFERENCE_RESOLUTION)
         except AnalysisError as e:  # the reference could not answer: nothing to measure against here
-            reference[name] = {"status": str(e)}
+            reference[name] = {"status": str(e), "held_out": name in held_out}
             continue
         reference[name] = {k: ref[k] for k in ("opening_force_N", "F_min_N", "trigger_force_N", "bistable",
                                                "bistability_margin", "opening_pressure_kPa")} | {
-            "status": "ok", "model": ref["model"]}
+            "status": "ok", "held_out": name in held_out, "model": ref["model"]}
         for level, resolutions in BENCH_RESOLUTIONS.items():
             for n in resolutions:
                 progress(f"{name}: {level} {n}")
@@ -86,6 +95,7 @@ def bench(base: GripperSpec, repeat: int = 3, progress=print) -> dict:
                 rows.append({"case": name, "level": level, "resolution": n, "status": "ok",
                              "wall_time_s": statistics.median(r.wall_time_s for r in runs),
                              "opening_rel_error": eo, "trigger_rel_error": et,
+                             "pressure_rel_error": _pressure_error(m, reference[name]),
                              "opening_force_N": m["opening_force_N"], "F_min_N": m["F_min_N"]})
     return {"reference": reference, "rows": rows, "level_errors": level_form_errors(rows, reference)}
 
@@ -104,9 +114,10 @@ def level_form_errors(rows: list[dict], reference: dict | None = None) -> dict:
     for level, resolutions in BENCH_RESOLUTIONS.items():
         finest = [r for r in rows if r["level"] == level and r["resolution"] == resolutions[-1]]
         ok = [r for r in finest if r["status"] == "ok"]
-        errs = [e for r in ok for e in (r["opening_rel_error"], r["trigger_rel_error"]) if e is not None]
+        errs = [e for r in ok for e in (r["opening_rel_error"], r["trigger_rel_error"], r.get("pressure_rel_error"))
+                if e is not None]
         failed = sorted(r["case"] for r in finest if r["status"] != "ok")
-        source = (f"gsgcad bench: worst of opening and trough error against the reference level at "
+        source = (f"gsgcad bench: worst of opening force, trough and opening pressure error against the reference level at "
                   f"{resolutions[-1]} elements on {', '.join(sorted(r['case'] for r in ok)) or 'no geometry'}")
         if failed:
             source += f"; {level} failed on {', '.join(failed)}"
@@ -123,22 +134,24 @@ def write_level_errors(errors: dict) -> None:
 
 
 def bench_table(result: dict) -> str:
-    lines = [f"{'case':<14}{'level':<7}{'n':>4}{'time s':>9}{'opening err':>13}{'trough err':>12}",
-             "-" * 59]
+    lines = [f"{'case':<14}{'level':<7}{'n':>4}{'time s':>9}{'opening err':>13}{'trough err':>12}{'pressure err':>14}",
+             "-" * 73]
     fmt = lambda x: "—" if x is None else f"{x:.3f}"  # noqa: E731
     for r in result["rows"]:
         if r["status"] != "ok":
             lines.append(f"{r['case']:<14}{r['level']:<7}{r['resolution']:>4}  failed: {r['status']}")
             continue
         lines.append(f"{r['case']:<14}{r['level']:<7}{r['resolution']:>4}{r['wall_time_s']:>9.3f}"
-                     f"{fmt(r['opening_rel_error']):>13}{fmt(r['trigger_rel_error']):>12}")
+                     f"{fmt(r['opening_rel_error']):>13}{fmt(r['trigger_rel_error']):>12}"
+                     f"{fmt(r.get('pressure_rel_error')):>14}")
     lines.append(f"reference (felupe, axisymmetric Yeoh, {REFERENCE_INDENTER_MM:g} mm indenter, "
                  f"{REFERENCE_RESOLUTION} elements through the wall):")
     for name, ref in result["reference"].items():
         if ref["status"] != "ok":
-            lines.append(f"  {name:<14} reference failed: {ref['status']}")
+            lines.append(f"  {name:<25} reference failed: {ref['status']}")
             continue
-        lines.append(f"  {name:<14} F_open {ref['opening_force_N']:.4g} N, F_min {ref['F_min_N']:.4g} N, "
+        held = " (held out)" if ref.get("held_out") else ""
+        lines.append(f"  {name + held:<25} F_open {ref['opening_force_N']:.4g} N, F_min {ref['F_min_N']:.4g} N, "
                      f"bistable {ref['bistable']}, opening pressure {ref['opening_pressure_kPa']:.4g} kPa, "
                      f"{ref['model']['wall_time_s']:.1f} s, est. error {ref['model']['estimated_rel_error']:.2g}")
     for level, e in result["level_errors"].items():

@@ -15,6 +15,15 @@ from gsgcad.materials import material, yeoh_constants
 from gsgcad.spec import GripperSpec
 
 
+# Bending thickness of the rim block's two elements over the block's height t/cos(phi_rim). A
+# calibration, not a derivation: the block is short and deep (its own bending is no shell's), and
+# the dome's chamber-side skin meets the wall in a re-entrant corner whose compliance no shell has.
+# Measured against the reference level (docs/bench): the trough, the bistability, is steep in it
+# (x0.6: 3-7 % of the opening force too bistable; x0.9: 4-7 % too little); 0.7 zeroes it within
+# 3 % on the bench geometries; the opening force moves < 1 %. Held out of the fit: the templates.
+JUNCTION_BENDING = 0.7
+
+
 def shell_case(spec: GripperSpec, dome_elements: int = 32, load: str = "point", harmonics: int | None = None) -> dict:
     """Shell case (gsgcad.mechanics.shell format) with `dome_elements` elements on the dome and the
     rim wall meshed at about the same element length."""
@@ -23,14 +32,13 @@ def shell_case(spec: GripperSpec, dome_elements: int = 32, load: str = "point", 
     w = m.rim_wall
     r_wall = (w.r_in + w.r_out) / 2
     t, t_wall = float(m.thickness[-1]), w.r_out - w.r_in
-    # The solid palm is no shell where the dome meets the wall. Its vertical section there,
-    # t/cos(phi_rim), is solid: the link across the wall's bottom and the wall's first element up
-    # to the top of that section get its thickness (a thin wall on a thin link would be a hinge
-    # the molded palm does not have). Before the rim, from where the dome's chamber-side skin
+    # The solid palm is no shell where the dome meets the wall: its section there is a block as wide
+    # as the rim wall and t/cos(phi_rim) tall, with the dome welded along its inner face. The link
+    # across the wall's bottom and the wall's first element up to the block's top stand for it:
+    # stretching as the block's own section (link: the block's height; wall: its width) and bending
+    # stiffer than either (JUNCTION_BENDING). Before the rim, from where the dome's chamber-side skin
     # meets the wall's inner face, the dome is fused into the wall: its thickness ramps up to the
-    # corner's there. (Against the reference level this halves the trough's error; the opening
-    # force comes out 9-14 % high instead of 6-10 %: the junction is where this level's
-    # model-form error lives.)
+    # block's there.
     corner = max(t / np.cos(m.rim_angle), t_wall)
     phi_f, phi_r = m.fused_angle, m.rim_angle
     n_fused = min(max(1, round(dome_elements * (phi_r - phi_f) / phi_r)), dome_elements - 1)
@@ -45,10 +53,12 @@ def shell_case(spec: GripperSpec, dome_elements: int = 32, load: str = "point", 
     n_wall = max(2, int(np.ceil((w.z_top - corner_top) / h)))
     wall_z = np.concatenate([[0.0], np.linspace(corner_top, w.z_top, n_wall + 1)])
     meridian = np.vstack([np.column_stack([r, z]), np.column_stack([np.full(wall_z.size, r_wall), wall_z])])
-    thickness = [float(v) for v in dome_t] + [corner, corner] + [t_wall] * n_wall
+    thickness = [float(v) for v in dome_t] + [corner, t_wall] + [t_wall] * n_wall
+    bending = [float(v) for v in dome_t] + [JUNCTION_BENDING * corner] * 2 + [t_wall] * n_wall
     case = {
         "meridian": meridian.tolist(),
         "thickness": thickness,
+        "bending_thickness": bending,
         "E": mat.E, "nu": mat.nu,
         # silicone membranes strain 10-25 % as the dome everts: the rubber's own law, as the reference's
         **({"yeoh": list(yeoh_constants(mat))} if mat.elastomer else {}),

@@ -4,6 +4,7 @@ The shell case (a dict, e.g. parsed JSON; units mm, N, MPa, rad):
 
     {"meridian": [[r, z], ...],        # polyline, r >= 0; only an end may lie on the axis
      "thickness": 1.0 | [t per segment],
+     "bending_thickness": [t per segment],   # optional: the bending's, where not "thickness"
      "E": 1.0, "nu": 0.3,
      "edges": {"start": "apex", "end": "clamped"},
      "springs": {"end": {"radial": k, "axial": k, "rot": k}},      # optional

@@ -73,6 +73,7 @@ class Mesh:
     E: float  # Young's modulus (MPa)
     nu: float
     yeoh: tuple[float, float, float] | None = None  # incompressible Yeoh membrane C10, C20, C30 (MPa)
+    t_bend: np.ndarray | None = None  # bending thickness (mm) where it is not t, shape (ne,)
 
     @property
     def length(self) -> np.ndarray:
@@ -94,7 +95,8 @@ class Mesh:
         E, nu = (6.0 * self.yeoh[0], 0.5) if self.yeoh else (self.E, self.nu)
         iso = np.array([[1.0, nu, 0.0], [nu, 1.0, 0.0], [0.0, 0.0, 0.5 * (1.0 - nu)]])
         a = E * self.t / (1.0 - nu**2)
-        dmat = E * self.t**3 / (12.0 * (1.0 - nu**2))
+        tb = self.t if self.t_bend is None else self.t_bend
+        dmat = E * tb**3 / (12.0 * (1.0 - nu**2))
         g = KIRCHHOFF * dmat / self.length**2
         c = np.zeros((ne, 8, 8))
         c[:, 0:3, 0:3] = a[:, None, None] * iso

@@ -29,7 +29,7 @@ EDGES = {  # held axisymmetric dofs (0 = r, 1 = z, 2 = rot) per edge condition
 }
 SPRINGS = {"radial": 0, "axial": 1, "rot": 2}
 DOF_NAMES = {"r": 0, "z": 1, "rot": 2}
-_KEYS = {"meridian", "thickness", "E", "nu", "edges", "springs", "loads", "control",
+_KEYS = {"meridian", "thickness", "bending_thickness", "E", "nu", "edges", "springs", "loads", "control",
          "harmonics", "subdivide", "record", "solver", "yeoh"}
 
 
@@ -129,13 +129,13 @@ def _meridian(case: dict) -> tuple[np.ndarray, np.ndarray]:
     return arr[:, 0], arr[:, 1]
 
 
-def _thickness(case: dict, nseg: int) -> np.ndarray:
-    t = case.get("thickness")
+def _thickness(case: dict, nseg: int, key: str = "thickness") -> np.ndarray:
+    t = case.get(key)
     if isinstance(t, list):
         if len(t) != nseg:
-            raise InputError(f"thickness: expected {nseg} values (one per segment), got {len(t)}")
-        return np.array([_num(v, f"thickness[{i}]", positive=True) for i, v in enumerate(t)])
-    return np.full(nseg, _num(t, "thickness", positive=True))
+            raise InputError(f"{key}: expected {nseg} values (one per segment), got {len(t)}")
+        return np.array([_num(v, f"{key}[{i}]", positive=True) for i, v in enumerate(t)])
+    return np.full(nseg, _num(t, key, positive=True))
 
 
 def _edges(case: dict, r0: np.ndarray) -> tuple[str, str]:
@@ -297,6 +297,8 @@ def build(case: dict) -> tuple[ShellModel, float]:
     r0, z0 = _meridian(case)
     nseg = r0.size - 1
     t = _thickness(case, nseg)
+    # a solid corner is no shell: its bending may follow another thickness than its stretching
+    tb = _thickness(case, nseg, "bending_thickness") if "bending_thickness" in case else t
     length = float(np.sum(np.hypot(np.diff(r0), np.diff(z0))))
     if t.max() > length:
         raise InputError(f"thickness: {t.max():g} mm exceeds the meridian's length ({length:g} mm): not a shell")
@@ -315,6 +317,7 @@ def build(case: dict) -> tuple[ShellModel, float]:
     if not dead.any() and not pres.any():
         raise InputError("loads: the reference load is zero")
     r, z, te = _subdivide(r0, z0, t, k)
+    tbe = np.repeat(tb, k)
     nn = r.size
     dead_full = np.zeros((nn, 3))
     dead_full[::k] = dead.reshape(-1, 3)  # loads sit on the meridian's own points
@@ -322,7 +325,7 @@ def build(case: dict) -> tuple[ShellModel, float]:
     free = np.setdiff1d(np.arange(3 * nn), held)
     where = (ends[0], nseg, k, nn, free)
     ctl, max_abs = _control(case, *where)
-    mesh = Mesh(r, z, te, E, nu, _yeoh(case))
+    mesh = Mesh(r, z, te, E, nu, _yeoh(case), None if tb is t else tbe)
     model = ShellModel(mesh, ends, springs, free, dead_full.ravel(), np.repeat(pres, k), ctl,
                        _waves(case), _record(case, *where), solver_options(case))
     return model, max_abs

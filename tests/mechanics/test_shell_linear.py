@@ -52,27 +52,37 @@ def _linear(case: dict) -> tuple[np.ndarray, float]:
     return model.full(du), float(du[model.control])
 
 
+# (thickness, bending thickness): a plate's linear bending reads only the latter
+PLATES = [(1.0, None), (0.25, 1.0)]
+
+
+@pytest.mark.parametrize("t, t_bend", PLATES)
 @pytest.mark.parametrize("edge, factor", [("clamped", 1.0), ("pinned", (5 + NU) / (1 + NU))])
-def test_flat_plate_under_pressure_matches_kirchhoff(edge, factor):
-    # centre deflection w = factor * p a^4 / (64 D) (Timoshenko & Woinowsky-Krieger)
+def test_flat_plate_under_pressure_matches_kirchhoff(edge, factor, t, t_bend):
+    # centre deflection w = factor * p a^4 / (64 D) (Timoshenko & Woinowsky-Krieger), D of a 1 mm plate
     a, p = 50.0, 1e-6
     r = np.linspace(0.0, a, 51)
-    case = {"meridian": np.c_[r, 0 * r].tolist(), "thickness": 1.0, "E": 1.0, "nu": NU,
+    case = {"meridian": np.c_[r, 0 * r].tolist(), "thickness": t, "E": 1.0, "nu": NU,
             "edges": {"start": "apex", "end": edge}, "loads": {"pressure": p},
             "control": {"dof": "apex_z", "max_abs": 1.0}}
+    if t_bend is not None:
+        case["bending_thickness"] = [t_bend] * 50
     _, w = _linear(case)
     D = 1.0 / (12 * (1 - NU**2))
     assert w / (factor * p * a**4 / (64 * D)) - 1 == pytest.approx(0.0, abs=3e-4)
 
 
-def test_open_cylinder_under_internal_pressure_expands_by_the_membrane_hoop_strain():
-    # u_r = p R^2 / (E t) away from the free ends (no axial force); internal pressure
-    # pushes to the right of an upward meridian, hence negative here
+@pytest.mark.parametrize("t_bend", [None, 1.5])
+def test_open_cylinder_under_internal_pressure_expands_by_the_membrane_hoop_strain(t_bend):
+    # u_r = p R^2 / (E t) away from the free ends (no axial force), whatever the bending
+    # thickness; internal pressure pushes to the right of an upward meridian, hence negative here
     R, L, p = 100.0, 200.0, 1e-6
     z = np.linspace(0.0, L, 101)
     case = {"meridian": np.c_[R + 0 * z, z].tolist(), "thickness": 1.0, "E": 1.0, "nu": NU,
             "edges": {"start": "roller", "end": "free"}, "loads": {"pressure": -p},
             "control": {"dof": "end_r", "max_abs": 1.0}}
+    if t_bend is not None:
+        case["bending_thickness"] = t_bend
     state, _ = _linear(case)
     middle = state[50]
     assert middle[0] / (p * R**2) - 1 == pytest.approx(0.0, abs=1e-4)
