@@ -19,8 +19,9 @@ from gsgcad.spec import GripperSpec
 # calibration, not a derivation: the block is short and deep (its own bending is no shell's), and
 # the dome's chamber-side skin meets the wall in a re-entrant corner whose compliance no shell has.
 # Measured against the reference level (docs/bench): the trough, the bistability, is steep in it
-# (x0.6: 3-7 % of the opening force too bistable; x0.9: 4-7 % too little); 0.7 zeroes it within
-# 3 % on the bench geometries; the opening force moves < 1 %. Held out of the fit: the templates.
+# (x0.6: 3-7 % of the opening force too bistable; x0.9: 4-7 % too little); 0.7 brings it within
+# 2.6 % on the four bench geometries; the opening force moves < 1 %. Held out of the fit, the other
+# two templates and the paper palm with a 0.45 mm rim: trough within 1.2 %, opening force 1.8-3.1 %.
 JUNCTION_BENDING = 0.7
 
 
@@ -35,8 +36,9 @@ def shell_case(spec: GripperSpec, dome_elements: int = 32, load: str = "point", 
     # The solid palm is no shell where the dome meets the wall: its section there is a block as wide
     # as the rim wall and t/cos(phi_rim) tall, with the dome welded along its inner face. The link
     # across the wall's bottom and the wall's first element up to the block's top stand for it:
-    # stretching as the block's own section (link: the block's height; wall: its width) and bending
-    # stiffer than either (JUNCTION_BENDING). Before the rim, from where the dome's chamber-side skin
+    # stretching as the block's own section (link: the block's height over half its width, wall
+    # element: its width over half its height, so their hoop area is exactly the block's) and
+    # bending stiffer than either (JUNCTION_BENDING). Before the rim, from where the dome's chamber-side skin
     # meets the wall's inner face, the dome is fused into the wall: its thickness ramps up to the
     # block's there.
     corner = max(t / np.cos(m.rim_angle), t_wall)
