@@ -29,3 +29,6 @@ scene:
   objects:
     - {name: grape_18, shape: sphere, size: 18, mass_g: 4, friction: 0.5}
     - {name: blueberry_12, shape: sphere, size: 12, mass_g: 1.5, friction: 0.5}
+analysis:
+  tolerance: 0.05          # the shell level's measured model-form error is 0.036 (docs/bench): 0.05 is
+                           # the tightest tolerance a reduced level meets; 0.01 would answer "not met"

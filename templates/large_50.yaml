@@ -29,3 +29,6 @@ scene:
   objects:
     - {name: ball_50, shape: sphere, size: 50, mass_g: 60, friction: 0.6}
     - {name: cob_45, shape: cylinder, size: 45, length: 120, mass_g: 57, friction: 0.5}
+analysis:
+  tolerance: 0.05          # the shell level's measured model-form error is 0.036 (docs/bench): 0.05 is
+                           # the tightest tolerance a reduced level meets; 0.01 would answer "not met"

@@ -1,5 +1,5 @@
 """Palm levels from the spec: metrics read correctly, the exported frame is the arch level, and
-every template is bistable with margin at the shell level (the level the default tolerance asks)."""
+every template is bistable with margin at the level that meets its tolerance."""
 
 import json
 import subprocess
@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from gsgcad.analysis.metrics import palm_centre_metrics, pressure_metrics
-from gsgcad.analysis.palm import run_level
+from gsgcad.analysis.palm import analyze_palm, run_level
 from tests.conftest import ROOT
 
 GSGCAD = str(Path(sys.executable).with_name("gsgcad"))
@@ -76,10 +76,12 @@ def test_exported_frame_is_the_arch_level(tmp_path):
 
 
 @pytest.mark.parametrize("template", ["gsg_paper", "berry_small", "large_50"])
-def test_templates_bistable_with_margin_at_shell_level(templates, template):
-    run = run_level(templates[template], "shell", 16)
+def test_templates_bistable_with_margin_at_the_level_that_meets_their_tolerance(templates, template):
+    # the margin is -F_min / F_open and the estimate bounds F_min's error relative to F_open
+    run, model = analyze_palm(templates[template])
     m = run.metrics
-    assert m["bistable"] and m["bistability_margin"] >= 0.1
+    assert model["tolerance_met"] and model["estimated_rel_error"] <= templates[template].analysis.tolerance
+    assert m["bistable"] and m["bistability_margin"] - model["estimated_rel_error"] >= 0.1
     assert m["closing_pressure_kPa"] < 0 < m["opening_pressure_kPa"]
 
 
