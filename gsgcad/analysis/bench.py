@@ -4,7 +4,8 @@ reference level on the default template and three hard geometries.
 Errors: opening_rel_error = |F_open − F_open,ref| / F_open,ref; trigger_rel_error =
 |F_min − F_min,ref| / F_open,ref, i.e. the trough's error relative to the opening force, so it stays
 defined where a level or the reference is monostable (F_min > 0, no trigger force);
-pressure_rel_error = |p_open − p_open,ref| / p_open,ref. Times: median wall time of `repeat` runs of
+pressure_rel_error = |p_open − p_open,ref| / p_open,ref; finger_rel_error the same of the rim's
+rotation at the open state (the fingers' swing). Times: median wall time of `repeat` runs of
 both paths (palm centre and pressure) in this process.
 The worst error of each level at its finest resolution, over the hard geometries and the held-out
 ones (geometries no constant of a level was fitted on: the other templates), is that level's
@@ -62,9 +63,9 @@ def _errors(m: dict, ref: dict) -> tuple[float | None, float | None]:
     return abs(fo - fr) / fr, trig
 
 
-def _pressure_error(m: dict, ref: dict) -> float | None:
-    p, pr = m.get("opening_pressure_kPa"), ref.get("opening_pressure_kPa")
-    return None if p is None or pr is None else abs(p - pr) / pr
+def _relative_error(m: dict, ref: dict, key: str) -> float | None:
+    v, vr = m.get(key), ref.get(key)
+    return None if v is None or vr is None else abs(v - vr) / abs(vr)
 
 
 def bench(base: GripperSpec, repeat: int = 3, progress=print, held_out: dict[str, GripperSpec] | None = None) -> dict:
@@ -80,7 +81,8 @@ def bench(base: GripperSpec, repeat: int = 3, progress=print, held_out: dict[str
             reference[name] = {"status": str(e), "held_out": name in held_out}
             continue
         reference[name] = {k: ref[k] for k in ("opening_force_N", "F_min_N", "trigger_force_N", "bistable",
-                                               "bistability_margin", "opening_pressure_kPa")} | {
+                                               "bistability_margin", "opening_pressure_kPa",
+                                               "finger_opening_deg")} | {
             "status": "ok", "held_out": name in held_out, "model": ref["model"]}
         for level, resolutions in BENCH_RESOLUTIONS.items():
             for n in resolutions:
@@ -95,7 +97,8 @@ def bench(base: GripperSpec, repeat: int = 3, progress=print, held_out: dict[str
                 rows.append({"case": name, "level": level, "resolution": n, "status": "ok",
                              "wall_time_s": statistics.median(r.wall_time_s for r in runs),
                              "opening_rel_error": eo, "trigger_rel_error": et,
-                             "pressure_rel_error": _pressure_error(m, reference[name]),
+                             "pressure_rel_error": _relative_error(m, reference[name], "opening_pressure_kPa"),
+                             "finger_rel_error": _relative_error(m, reference[name], "finger_opening_deg"),
                              "opening_force_N": m["opening_force_N"], "F_min_N": m["F_min_N"]})
     return {"reference": reference, "rows": rows, "level_errors": level_form_errors(rows, reference)}
 
@@ -114,10 +117,10 @@ def level_form_errors(rows: list[dict], reference: dict | None = None) -> dict:
     for level, resolutions in BENCH_RESOLUTIONS.items():
         finest = [r for r in rows if r["level"] == level and r["resolution"] == resolutions[-1]]
         ok = [r for r in finest if r["status"] == "ok"]
-        errs = [e for r in ok for e in (r["opening_rel_error"], r["trigger_rel_error"], r.get("pressure_rel_error"))
-                if e is not None]
+        errs = [e for r in ok for e in (r["opening_rel_error"], r["trigger_rel_error"], r.get("pressure_rel_error"),
+                                        r.get("finger_rel_error")) if e is not None]
         failed = sorted(r["case"] for r in finest if r["status"] != "ok")
-        source = (f"gsgcad bench: worst of opening force, trough and opening pressure error against the reference level at "
+        source = (f"gsgcad bench: worst of opening force, trough, opening pressure and finger opening error against the reference level at "
                   f"{resolutions[-1]} elements on {', '.join(sorted(r['case'] for r in ok)) or 'no geometry'}")
         if failed:
             source += f"; {level} failed on {', '.join(failed)}"
@@ -127,6 +130,10 @@ def level_form_errors(rows: list[dict], reference: dict | None = None) -> dict:
     return out
 
 
+def _deg(x: float | None) -> str:
+    return "—" if x is None else f"{x:.1f} deg"
+
+
 def write_level_errors(errors: dict) -> None:
     """Store measured model-form errors where `analyze_palm` reads them (a developer's step)."""
     path = resources.files("gsgcad.analysis").joinpath("level_errors.json")
@@ -134,8 +141,8 @@ def write_level_errors(errors: dict) -> None:
 
 
 def bench_table(result: dict) -> str:
-    lines = [f"{'case':<14}{'level':<7}{'n':>4}{'time s':>9}{'opening err':>13}{'trough err':>12}{'pressure err':>14}",
-             "-" * 73]
+    lines = [f"{'case':<14}{'level':<7}{'n':>4}{'time s':>9}{'opening err':>13}{'trough err':>12}{'pressure err':>14}{'finger err':>12}",
+             "-" * 85]
     fmt = lambda x: "—" if x is None else f"{x:.3f}"  # noqa: E731
     for r in result["rows"]:
         if r["status"] != "ok":
@@ -143,7 +150,7 @@ def bench_table(result: dict) -> str:
             continue
         lines.append(f"{r['case']:<14}{r['level']:<7}{r['resolution']:>4}{r['wall_time_s']:>9.3f}"
                      f"{fmt(r['opening_rel_error']):>13}{fmt(r['trigger_rel_error']):>12}"
-                     f"{fmt(r.get('pressure_rel_error')):>14}")
+                     f"{fmt(r.get('pressure_rel_error')):>14}{fmt(r.get('finger_rel_error')):>12}")
     lines.append(f"reference (felupe, axisymmetric Yeoh, {REFERENCE_INDENTER_MM:g} mm indenter, "
                  f"{REFERENCE_RESOLUTION} elements through the wall):")
     for name, ref in result["reference"].items():
@@ -153,6 +160,7 @@ def bench_table(result: dict) -> str:
         held = " (held out)" if ref.get("held_out") else ""
         lines.append(f"  {name + held:<25} F_open {ref['opening_force_N']:.4g} N, F_min {ref['F_min_N']:.4g} N, "
                      f"bistable {ref['bistable']}, opening pressure {ref['opening_pressure_kPa']:.4g} kPa, "
+                     f"finger opening {_deg(ref.get('finger_opening_deg'))}, "
                      f"{ref['model']['wall_time_s']:.1f} s, est. error {ref['model']['estimated_rel_error']:.2g}")
     for level, e in result["level_errors"].items():
         lines.append(f"model-form error, {level}: " + ("unknown" if e["rel_error"] is None else f"{e['rel_error']:.3f}"))

@@ -8,7 +8,10 @@ continuation on an axisymmetric, nearly incompressible Yeoh model (see reference
 supports and loads), and returns the metrics of DESIGN.md §2 (computed by gsgcad.analysis.metrics,
 as for the other levels) with the paths and the model's accuracy. Lengths mm, forces N, pressures
 kPa, energies mJ. The displacement d is the mid-surface apex's, positive downwards; F > 0 pushes the
-palm centre down (towards open), F < 0 holds it back (the object pushing up).
+palm centre down (towards open), F < 0 holds it back (the object pushing up). The finger opening is
+the rim's rotation at the open state, read as the turn of the line across the rim block's bottom
+(the shell level's rim rotation). The closing pressure is not computed (the pressure path stops
+past the opening pressure).
 
 Accuracy: each path is also run at half the resolution (and a quarter, when that is whole). With
 three resolutions the convergence order of each metric is measured; with two, p = 1 is assumed
@@ -42,7 +45,7 @@ from gsgcad.spec import GripperSpec
 
 STEPS = 60            # largest path step = max_displacement / STEPS
 NEAR_ZERO = 0.03      # switch spheres when F falls below this fraction of F_open
-ERROR_METRICS = ("opening_force_N", "F_min_N", "opening_pressure_kPa")
+ERROR_METRICS = ("opening_force_N", "F_min_N", "opening_pressure_kPa", "finger_opening_deg")
 PRESSURE_CHANGE = 0.1  # largest pressure change per step, of the largest pressure so far
 PAST_PEAK = 0.9       # the pressure path stops once p has fallen to this fraction of its maximum
 RICHARDSON_ORDER = 1  # assumed with two resolutions: measured 0.65 (F_min) to 3.6 (F_open)
@@ -59,6 +62,16 @@ def _default_radius(spec: GripperSpec) -> float:
 
 def _apex_d(model: PalmModel) -> float:
     return -float(model.field[0].values[model.palm.apex, AXIAL])
+
+
+def _rim_rotation(model: PalmModel) -> float:
+    """Turn of the line across the rim block (rad, counter-clockwise in (r, z), as the shell's rim
+    rotation): the fingers' swing."""
+    ends = model.palm.rim[[0, -1]]
+    x0 = model.palm.mesh.points[ends]
+    x = x0 + model.field[0].values[ends]
+    a0 = np.arctan2(x0[1, AXIAL] - x0[0, AXIAL], x0[1, RADIAL] - x0[0, RADIAL])
+    return float(np.arctan2(x[1, AXIAL] - x[0, AXIAL], x[1, RADIAL] - x[0, RADIAL]) - a0)
 
 
 def _touching_offset(model: PalmModel, radius: float) -> float:
@@ -86,7 +99,7 @@ def palm_centre_path(model: PalmModel, radius: float, max_displacement: float) -
         def record(lam):
             states.append(_values(model.field))
             r = fun(items, model.field)
-            return {"d": _apex_d(model), "F": -float(r[cz].sum()),
+            return {"d": _apex_d(model), "F": -float(r[cz].sum()), "rot": _rim_rotation(model),
                     "stroke": -float(model.field[0].values[model.centres[loading], AXIAL])}
         return record
 
@@ -109,7 +122,7 @@ def palm_centre_path(model: PalmModel, radius: float, max_displacement: float) -
 
     first = follow_arclength(items, model.field, start, stroke, model.free(cz), step, measure(items, 0),
                              near_zero, "palm-centre path (pushing)")
-    d, F, s = first.column("d"), first.column("F"), first.column("stroke")
+    d, F, s, rot = (first.column(k) for k in ("d", "F", "stroke", "rot"))
     peak = first_maximum(d, F)
     if peak is not None and F[-1] < NEAR_ZERO * peak[2]:
         # Phase 2: F is about to change sign and the upper sphere would lose the dome. From the last
@@ -141,13 +154,24 @@ def palm_centre_path(model: PalmModel, radius: float, max_displacement: float) -
                                   secant=secant)
         # its first state is phase 1's last; a trough that stays just above zero (a monostable
         # palm near the border) is followed the same way until F rises again
-        d2, F2, s2 = (second.column(k)[1:] for k in ("d", "F", "stroke"))
-        d, F, s = np.concatenate([d, d2]), np.concatenate([F, F2]), np.concatenate([s, s2])
+        d2, F2, s2, rot2 = (second.column(k)[1:] for k in ("d", "F", "stroke", "rot"))
+        d, F, s, rot = (np.concatenate(pair) for pair in ((d, d2), (F, F2), (s, s2), (rot, rot2)))
         if F2[-1] < 0 and len(F2) > 1 and F2[-1] > F2[-2]:
             # The last sample is within NEAR_ZERO of the open state: close the lobe linearly.
-            d_up = d2[-1] - F2[-1] * (d2[-1] - d2[-2]) / (F2[-1] - F2[-2])
-            d, F, s = np.append(d, d_up), np.append(F, 0.0), np.append(s, np.nan)
-    return {"d_mm": d, "F_N": F, "stroke_mm": s, "elements": model.palm.mesh.ncells}
+            w = F2[-1] / (F2[-1] - F2[-2])
+            d, F, s = np.append(d, d2[-1] - w * (d2[-1] - d2[-2])), np.append(F, 0.0), np.append(s, np.nan)
+            rot = np.append(rot, rot2[-1] - w * (rot2[-1] - rot2[-2]))
+    return {"d_mm": d, "F_N": F, "stroke_mm": s, "rim_rot": rot, "elements": model.palm.mesh.ncells}
+
+
+def _open_rotation(F: np.ndarray, rot: np.ndarray) -> float | None:
+    """The rim's rotation (deg, magnitude) at the open stable state of the palm-centre path: where F
+    comes back up through zero after its trough (as `path_answer` finds it); None if it does not."""
+    for i in range(int(np.argmin(F)), len(F) - 1):
+        if F[i] < 0 <= F[i + 1]:
+            w = F[i] / (F[i] - F[i + 1])
+            return abs(float(np.degrees(rot[i] + w * (rot[i + 1] - rot[i]))))
+    return None
 
 
 def pressure_path(model: PalmModel, max_displacement: float) -> dict:
@@ -193,6 +217,7 @@ def _run(spec, law, resolution, radius, max_displacement, rim) -> dict:
     low = [c for c in answer["limit_points"] if c["kind"] == "min"]
     m["F_min_N"] = low[0]["load_factor"] if low else None
     m["opening_pressure_kPa"] = pressure_metrics(answer_p)["opening_pressure_kPa"]
+    m["finger_opening_deg"] = _open_rotation(centre["F_N"], centre["rim_rot"])
     return {"metrics": m, "centre": centre, "pressure": pres, "wall_time_s": time.perf_counter() - t0}
 
 
@@ -246,7 +271,8 @@ def reference_palm(spec: GripperSpec, *, indenter_radius: float | None = None, r
     f_open = mf["opening_force_N"]
     # F_min's error is relative to F_open: near the monostable border F_min itself is near zero
     scales = {"opening_force_N": abs(f_open), "F_min_N": abs(f_open),
-              "opening_pressure_kPa": abs(mf["opening_pressure_kPa"])}
+              "opening_pressure_kPa": abs(mf["opening_pressure_kPa"]),
+              "finger_opening_deg": abs(mf["finger_opening_deg"] or 0.0)}  # None: monostable, no estimate
     estimates = {k: _richardson([run["metrics"][k] for run in runs], scales[k]) for k in ERROR_METRICS}
     errors = {k: e for k, (e, _) in estimates.items()}
     return {

@@ -36,6 +36,8 @@ class PalmMesh:
     `upper`/`lower`: dome skins from apex to rim (chamber side / object side); `chamber_wall`: the
     rim wall's inner face from the dome up to the cap; `clamped`: points held in both directions;
     `pinned`: points held axially only; `axis`: points on r = 0; `apex`: mid-surface apex point;
+    `rim`: a line of points across the rim block (the wall's bottom face, inner to outer; the dome's
+    end face, lower to upper, when the dome is meshed alone), whose turn is the rim's rotation;
     `thickness`: dome wall, mm."""
 
     mesh: Mesh
@@ -46,6 +48,7 @@ class PalmMesh:
     pinned: np.ndarray
     axis: np.ndarray
     apex: int
+    rim: np.ndarray
     thickness: float
     resolution: int
 
@@ -107,7 +110,9 @@ def palm_mesh(spec: GripperSpec, resolution: int = 2, rim: Rim = "wall") -> Palm
         points = np.vstack([dome.reshape(-1, 2), wall[own]])
         cells = np.vstack([_quad9_cells(dome_idx.T), _quad9_cells(wall_idx.T)])
         chamber_wall, clamped, pinned = wall_idx[0, len(z_join) - 1:].copy(), wall_idx[:, -1].copy(), none
+        rim_line = wall_idx[:, 0].copy()
     else:
+        rim_line = dome_idx[-1].copy()
         points, cells, chamber_wall = dome.reshape(-1, 2), _quad9_cells(dome_idx.T), none
         clamped, pinned = (dome_idx[-1].copy(), none) if rim == "clamped" else (none, dome_idx[-1, [n_t]])
     return PalmMesh(
@@ -119,6 +124,7 @@ def palm_mesh(spec: GripperSpec, resolution: int = 2, rim: Rim = "wall") -> Palm
         pinned=pinned,
         axis=dome_idx[0].copy(),
         apex=int(dome_idx[0, n_t]),
+        rim=rim_line,
         thickness=t,
         resolution=resolution,
     )

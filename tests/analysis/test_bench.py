@@ -2,7 +2,7 @@
 
 import pytest
 
-from gsgcad.analysis.bench import BENCH_RESOLUTIONS, _errors, _pressure_error, bench_table, level_form_errors
+from gsgcad.analysis.bench import BENCH_RESOLUTIONS, _errors, _relative_error, bench_table, level_form_errors
 
 
 def test_errors_are_relative_to_the_reference_opening_force():
@@ -21,12 +21,15 @@ def _row(case, level, n, eo=None, et=None, status="ok", ep=None):
             "opening_rel_error": eo, "trigger_rel_error": et, "pressure_rel_error": ep}
 
 
-def test_the_opening_pressure_error_is_relative_and_enters_the_model_form_error():
-    assert _pressure_error({"opening_pressure_kPa": 2.2}, {"opening_pressure_kPa": 2.0}) == pytest.approx(0.1)
-    assert _pressure_error({"opening_pressure_kPa": None}, {"opening_pressure_kPa": 2.0}) is None
+def test_pressure_and_finger_errors_are_relative_and_enter_the_model_form_error():
+    p = "opening_pressure_kPa"
+    assert _relative_error({p: 2.2}, {p: 2.0}, p) == pytest.approx(0.1)
+    assert _relative_error({p: None}, {p: 2.0}, p) is None
     fine = BENCH_RESOLUTIONS["shell"][-1]
-    out = level_form_errors([_row("a", "shell", fine, 0.02, 0.01, ep=0.3), _row("b", "shell", fine, 0.05, 0.04)])
-    assert out["shell"]["rel_error"] == pytest.approx(0.3)
+    rows = [_row("a", "shell", fine, 0.02, 0.01, ep=0.3), _row("b", "shell", fine, 0.05, 0.04)]
+    assert level_form_errors(rows)["shell"]["rel_error"] == pytest.approx(0.3)
+    rows[1]["finger_rel_error"] = 0.4
+    assert level_form_errors(rows)["shell"]["rel_error"] == pytest.approx(0.4)
 
 
 def test_model_form_error_is_the_worst_at_the_finest_resolution_and_names_failures():

@@ -13,7 +13,7 @@ def _fake_run(order: float, failing: int | None = None):
             raise AnalysisError("palm-centre path (pushing): the path turns too sharply")
         h = 1.0 / resolution
         m = {"opening_force_N": 1.0 + 0.4 * h**order, "F_min_N": -0.2 + 0.1 * h**order,
-             "opening_pressure_kPa": 2.0 + 0.8 * h**order}
+             "opening_pressure_kPa": 2.0 + 0.8 * h**order, "finger_opening_deg": 45.0 + 5.0 * h**order}
         path = {"d_mm": [0.0, 1.0], "F_N": [0.0, 1.0], "stroke_mm": [0.0, 1.0], "elements": 10 * resolution}
         return {"metrics": m, "centre": path, "pressure": {"d_mm": [0.0], "p_kPa": [0.0]}, "wall_time_s": 0.1}
     return run

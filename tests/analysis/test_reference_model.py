@@ -115,3 +115,23 @@ def test_sampled_path_reads_as_an_answer():
     assert m["energy_barrier_mJ"] == pytest.approx(0.25, rel=1e-3)
     # a ripple smaller than the drop threshold is not a limit point
     assert path_answer(d, d + 0.001 * np.sin(40 * d)) is None
+
+
+def test_rim_rotation_reads_a_rigid_turn_of_the_rim_block(templates):
+    """Turn the whole mesh rigidly by 0.3 rad counter-clockwise in (r, z), as the shell counts its
+    rim rotation: the line across the rim block turns by exactly that."""
+    from types import SimpleNamespace
+
+    from gsgcad.analysis.reference import _rim_rotation
+
+    palm = palm_mesh(templates["gsg_paper"], 1)
+    a = 0.3
+    pts = palm.mesh.points  # (z, r)
+    r = pts[:, RADIAL] * np.cos(a) - pts[:, AXIAL] * np.sin(a)
+    z = pts[:, RADIAL] * np.sin(a) + pts[:, AXIAL] * np.cos(a)
+    moved = np.column_stack([z, r]) - pts
+    model = SimpleNamespace(palm=palm, field=[SimpleNamespace(values=moved)])
+    assert _rim_rotation(model) == pytest.approx(a, abs=1e-12)
+    # across the block: from the wall's inner face to its outer face, at the wall's bottom
+    ends = pts[palm.rim[[0, -1]]]
+    assert ends[1, RADIAL] - ends[0, RADIAL] == pytest.approx(templates["gsg_paper"].palm.rim_thickness)

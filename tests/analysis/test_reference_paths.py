@@ -9,6 +9,7 @@ from gsgcad.analysis.reference_material import Hyperelastic, hyperelastic
 from gsgcad.analysis.reference_mesh import palm_mesh
 from gsgcad.analysis.reference_model import palm_model
 from gsgcad.analysis.metrics import palm_centre_metrics, pressure_metrics
+from gsgcad.analysis.palm import run_level
 from gsgcad.analysis.snap_metrics import path_answer
 from gsgcad.materials import material
 
@@ -42,7 +43,7 @@ def paper(templates):
     return reference_palm(templates["gsg_paper"], resolution=2)
 
 
-def test_paper_template_reference_metrics(paper):
+def test_paper_template_reference_metrics(paper, templates):
     """The CI reference case: the metrics come from the traced path, carry their model, the two
     resolutions agree to a few percent, and the paper template is bistable with margin."""
     m = paper
@@ -61,6 +62,11 @@ def test_paper_template_reference_metrics(paper):
     # the default template is bistable with margin at this level too, by more than its own error
     # (the margin is -F_min / F_open, and F_min's error is relative to F_open)
     assert m["bistable"] and m["bistability_margin"] - m["model"]["rel_error_by_metric"]["F_min_N"] >= 0.1
+    # the fingers' swing, the rim's turn at the open state: the shell level (an independent model
+    # of the same palm) finds it within a few percent
+    shell = run_level(templates["gsg_paper"], "shell", 32, pressure=False).metrics["finger_opening_deg"]
+    assert 20 < m["finger_opening_deg"] < 90
+    assert shell == pytest.approx(m["finger_opening_deg"], rel=0.03 + m["model"]["rel_error_by_metric"]["finger_opening_deg"])
 
 
 @pytest.mark.slow
