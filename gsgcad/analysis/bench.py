@@ -110,23 +110,28 @@ def _trough(run) -> float | None:
 
 
 def level_form_errors(rows: list[dict], reference: dict | None = None) -> dict:
-    """Each level's worst error over the geometries at its finest benched resolution; a geometry it
-    or the reference could not answer is named in `source` (its error there is unknown, not small)."""
+    """Each level's worst error over the geometries at its finest benched resolution: `rel_error`
+    of the forces and the opening pressure (what `analyze_palm`'s tolerance is about), and
+    `finger_rel_error` of the finger opening. A geometry it or the reference could not answer is
+    named in `source` (its error there is unknown, not small)."""
     unmeasured = sorted(k for k, v in (reference or {}).items() if v.get("status") != "ok")
     out = {}
     for level, resolutions in BENCH_RESOLUTIONS.items():
         finest = [r for r in rows if r["level"] == level and r["resolution"] == resolutions[-1]]
         ok = [r for r in finest if r["status"] == "ok"]
-        errs = [e for r in ok for e in (r["opening_rel_error"], r["trigger_rel_error"], r.get("pressure_rel_error"),
-                                        r.get("finger_rel_error")) if e is not None]
+        errs = [e for r in ok for e in (r["opening_rel_error"], r["trigger_rel_error"], r.get("pressure_rel_error"))
+                if e is not None]
+        finger = [r["finger_rel_error"] for r in ok if r.get("finger_rel_error") is not None]
         failed = sorted(r["case"] for r in finest if r["status"] != "ok")
-        source = (f"gsgcad bench: worst of opening force, trough, opening pressure and finger opening error against the reference level at "
-                  f"{resolutions[-1]} elements on {', '.join(sorted(r['case'] for r in ok)) or 'no geometry'}")
+        source = (f"gsgcad bench: worst error of opening force, trough and opening pressure (finger opening: "
+                  f"its own) against the reference level at {resolutions[-1]} elements on "
+                  f"{', '.join(sorted(r['case'] for r in ok)) or 'no geometry'}")
         if failed:
             source += f"; {level} failed on {', '.join(failed)}"
         if unmeasured:
             source += f"; the reference failed on {', '.join(unmeasured)}"
-        out[level] = {"rel_error": max(errs) if errs else None, "source": source}
+        out[level] = {"rel_error": max(errs) if errs else None, "finger_rel_error": max(finger) if finger else None,
+                      "source": source}
     return out
 
 
@@ -163,5 +168,6 @@ def bench_table(result: dict) -> str:
                      f"finger opening {_deg(ref.get('finger_opening_deg'))}, "
                      f"{ref['model']['wall_time_s']:.1f} s, est. error {ref['model']['estimated_rel_error']:.2g}")
     for level, e in result["level_errors"].items():
-        lines.append(f"model-form error, {level}: " + ("unknown" if e["rel_error"] is None else f"{e['rel_error']:.3f}"))
+        lines.append(f"model-form error, {level}: " + ("unknown" if e["rel_error"] is None else f"{e['rel_error']:.3f}")
+                     + "; finger opening " + ("unknown" if e.get("finger_rel_error") is None else f"{e['finger_rel_error']:.3f}"))
     return "\n".join(lines)

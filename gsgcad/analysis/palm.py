@@ -3,7 +3,8 @@ ladder that picks the cheapest level and resolution whose estimated error meets 
 
 Error estimate of a result = discretisation error (Richardson extrapolation between resolution n
 and n/2, convergence order 2) + the level's model-form error (its measured discrepancy against the
-reference level, from `gsgcad bench`, stored in `level_errors.json`).
+reference level, from `gsgcad bench`, stored in `level_errors.json`). The tolerance concerns the
+forces and pressures; the finger opening carries its own estimate, made the same way.
 """
 
 from __future__ import annotations
@@ -34,7 +35,9 @@ def level_errors() -> dict:
     """Measured model-form relative error of each reduced level against the reference level."""
     table = json.loads(resources.files("gsgcad.analysis").joinpath("level_errors.json").read_text())
     # not yet measured: no claim of accuracy can be made for that level
-    return {k: v | {"rel_error": float("inf") if v["rel_error"] is None else v["rel_error"]} for k, v in table.items()}
+    unknown = lambda x: float("inf") if x is None else x  # noqa: E731
+    return {k: v | {"rel_error": unknown(v["rel_error"]), "finger_rel_error": unknown(v.get("finger_rel_error"))}
+            for k, v in table.items()}
 
 
 @dataclass(frozen=True)
@@ -111,8 +114,10 @@ def _model(run: LevelRun, disc: float, form: dict, tol: float, prev: LevelRun) -
     model_err = form["rel_error"]
     est = disc + model_err
     known = lambda x: x if x != float("inf") else None  # noqa: E731 - JSON has no infinity: unknown
+    finger = richardson(prev.metrics, run.metrics, ("finger_opening_deg",)) + form["finger_rel_error"]
     return {"level": run.level, "resolution": run.resolution, "estimated_rel_error": known(est),
             "tolerance": tol, "tolerance_met": est <= tol,
             "discretisation_rel_error": known(disc), "model_form_rel_error": known(model_err),
+            "finger_opening_rel_error": known(finger),
             "model_form_source": form["source"], "compared_with_resolution": prev.resolution,
             "wall_time_s": run.wall_time_s + prev.wall_time_s}

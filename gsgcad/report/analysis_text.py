@@ -29,5 +29,5 @@ def analysis_summary(result: dict) -> str:
     lines.append(f"model: {m['level']} level, {m['resolution']} elements, estimated relative error "
                  f"{e(m['estimated_rel_error'])} (discretisation {e(m['discretisation_rel_error'])} + model form "
                  f"{e(m['model_form_rel_error'])}: {m['model_form_source']}); {met} the tolerance {m['tolerance']:g}; "
-                 f"{m['wall_time_s']:.3g} s")
+                 f"finger opening: its own estimate {e(m.get('finger_opening_rel_error'))}; {m['wall_time_s']:.3g} s")
     return "\n".join(lines)

@@ -21,7 +21,7 @@ def _row(case, level, n, eo=None, et=None, status="ok", ep=None):
             "opening_rel_error": eo, "trigger_rel_error": et, "pressure_rel_error": ep}
 
 
-def test_pressure_and_finger_errors_are_relative_and_enter_the_model_form_error():
+def test_pressure_error_enters_the_model_form_error_and_the_finger_error_its_own():
     p = "opening_pressure_kPa"
     assert _relative_error({p: 2.2}, {p: 2.0}, p) == pytest.approx(0.1)
     assert _relative_error({p: None}, {p: 2.0}, p) is None
@@ -29,7 +29,8 @@ def test_pressure_and_finger_errors_are_relative_and_enter_the_model_form_error(
     rows = [_row("a", "shell", fine, 0.02, 0.01, ep=0.3), _row("b", "shell", fine, 0.05, 0.04)]
     assert level_form_errors(rows)["shell"]["rel_error"] == pytest.approx(0.3)
     rows[1]["finger_rel_error"] = 0.4
-    assert level_form_errors(rows)["shell"]["rel_error"] == pytest.approx(0.4)
+    out = level_form_errors(rows)["shell"]
+    assert out["rel_error"] == pytest.approx(0.3) and out["finger_rel_error"] == pytest.approx(0.4)
 
 
 def test_model_form_error_is_the_worst_at_the_finest_resolution_and_names_failures():

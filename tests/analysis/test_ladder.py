@@ -24,7 +24,8 @@ def calls(monkeypatch, templates):
 
     def errors(arch, shell):
         monkeypatch.setattr(palm, "level_errors", lambda: {
-            "arch": {"rel_error": arch, "source": "test"}, "shell": {"rel_error": shell, "source": "test"}})
+            "arch": {"rel_error": arch, "finger_rel_error": 0.3, "source": "test"},
+            "shell": {"rel_error": shell, "finger_rel_error": 0.1, "source": "test"}})
 
     monkeypatch.setattr(palm, "run_level", fake_run_level)
     return made, errors, templates["gsg_paper"]
@@ -39,6 +40,7 @@ def test_cheapest_level_and_resolution_that_meet_the_tolerance(calls):
     disc = (SLOPE["arch"] / 32**2 - SLOPE["arch"] / 64**2) / 3 / (1 + SLOPE["arch"] / 64**2)
     assert model["discretisation_rel_error"] == pytest.approx(disc)
     assert model["estimated_rel_error"] == pytest.approx(disc + 0.02) and model["tolerance_met"]
+    assert model["finger_opening_rel_error"] == pytest.approx(0.3)  # its own, outside the tolerance
     assert [c[0] for c in made] == ["arch"] * 4  # the shell was never run
 
 
