@@ -65,7 +65,7 @@ from gsgcad.errors import InputError
 from gsgcad.mechanics.continuation import Problem, trace
 from gsgcad.mechanics.frame import answer_json
 from gsgcad.mechanics.harmonics import first_bifurcation, unstable_waves
-from gsgcad.mechanics.shell_model import EDGES, ShellModel, build
+from gsgcad.mechanics.shell_model import ShellModel, build
 
 
 def _problem(model: ShellModel, max_abs: float) -> Problem:
@@ -82,17 +82,16 @@ def _problem(model: ShellModel, max_abs: float) -> Problem:
     translation = free % 3 != 2
     length = float(np.sum(model.mesh.length))
     scale = np.where(translation, 1.0, length) / (max_abs * np.sqrt(free.size))
-    # the follower pressure's tangent is symmetric unless an end it acts on moves in z
-    held_z = all(e == "apex" or 1 in EDGES[e] for e in model.ends)
     return Problem(
         n=free.size,
-        assemble=model.assemble,
+        assemble=model.assemble_band if model.symmetric else model.assemble,
         load=model.load,
         control=model.control,
         scale=scale,
         bandwidth=5,
-        symmetric=held_z or not np.any(model.pressure),
+        symmetric=model.symmetric,
         tol_scale=np.where(translation, 1.0 / max_abs, 1.0),  # Newton: mm over max_abs, radians
+        corrector=model.correct if model.symmetric else None,
     )
 
 

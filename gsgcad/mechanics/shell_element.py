@@ -34,13 +34,20 @@ sin 2n*theta = 0 and cos 2n*theta = +-1 cancels) integrate it exactly.
 
 Element dof order for harmonic n >= 1: [U1, V1, W1, B1, C1, U2, V2, W2, B2, C2];
 for n = 0 the axisymmetric [U1, W1, B1, U2, W2, B2] (V and C then only twist).
+
+The path itself (n = 0, hundreds of assemblies) runs on `axisymmetric_terms`: the same energy's
+derivatives written out for the five n = 0 strains and compiled (`shell_kernels`); the director
+calculus here serves the harmonic check, any n.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
+
+from gsgcad.mechanics.shell_kernels import element_terms, yeoh_stress
 
 # Kirchhoff constraint: the director stays normal through a shear penalty of
 # KIRCHHOFF * (bending stiffness) / (element length)^2.  Physical transverse
@@ -105,6 +112,14 @@ class Mesh:
         c[:, 7, 7] = g
         return c
 
+    @cached_property
+    def kernel_args(self) -> tuple:
+        """The mesh as shell_kernels' element arguments: r0, z0, length, rmid, phi0, material(),
+        t and [C10, C20, C30] (zeros for the linear membrane)."""
+        yeoh = self.yeoh if self.yeoh else (0.0, 0.0, 0.0)
+        return tuple(np.ascontiguousarray(a, dtype=float) for a in
+                     (self.r0, self.z0, self.length, self.rmid, self.phi0, self.material(), self.t, yeoh))
+
     def stress(self, e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Stress resultants (ne, 8) and their tangent (ne, 8, 8) at strains e (ne, 8).
 
@@ -116,22 +131,8 @@ class Mesh:
         at the small-strain modulus (bending strains are t/R, small)."""
         cmat = self.material()
         sig = np.matmul(cmat, e[:, :, None])[:, :, 0]
-        if not self.yeoh:
-            return sig, cmat
-        c10, c20, c30 = self.yeoh
-        c11, c22, g = 1.0 + 2.0 * e[:, 0], 1.0 + 2.0 * e[:, 1], e[:, 2]
-        d = c11 * c22 - g * g
-        x = c11 + c22 + 1.0 / d - 3.0
-        w1 = c10 + 2.0 * c20 * x + 3.0 * c30 * x * x
-        w2 = 2.0 * c20 + 6.0 * c30 * x
-        dd = np.stack([2.0 * c22, 2.0 * c11, -2.0 * g], 1)  # dD/de on (e_s, e_th, gamma)
-        di = np.array([2.0, 2.0, 0.0]) - dd / d[:, None] ** 2  # dI1/de
-        ddd = np.array([[0.0, 4.0, 0.0], [4.0, 0.0, 0.0], [0.0, 0.0, -2.0]])
-        dii = 2.0 * dd[:, :, None] * dd[:, None, :] / d[:, None, None] ** 3 - ddd / d[:, None, None] ** 2
-        t0 = self.t[:, None]
-        sig[:, 0:3] = t0 * w1[:, None] * di
-        cmat[:, 0:3, 0:3] = t0[:, :, None] * (w2[:, None, None] * di[:, :, None] * di[:, None, :]
-                                               + w1[:, None, None] * dii)
+        if self.yeoh:
+            yeoh_stress(np.ascontiguousarray(e), self.t, *self.yeoh, sig, cmat)  # the membrane blocks, in place
         return sig, cmat
 
 
@@ -249,6 +250,13 @@ def strains(mesh: Mesh, state: np.ndarray, n: int, c: float, s: float):
     g = np.stack([np.asarray(sc)[..., None] * p[1] for p, _, sc in parts], 1)
     h = np.stack([np.asarray(sc)[..., None, None] * p[2] for p, _, sc in parts], 1)
     return e, g, h
+
+
+def axisymmetric_terms(mesh: Mesh, state: np.ndarray, p: np.ndarray):
+    """`energy_terms` and `pressure_terms` at n = 0, compiled (shell_kernels.element_terms: the same
+    energy's derivatives written out for the axisymmetric dofs): fe (ne, 6), ke (ne, 6, 6) and the
+    pressure load fp (ne, 6) with its derivative kp (ne, 6, 6); state (nn, 3), p per element (MPa)."""
+    return element_terms(*mesh.kernel_args, np.ascontiguousarray(p, dtype=float), np.ascontiguousarray(state, dtype=float))
 
 
 def samples(n: int) -> list[tuple[float, float, float]]:

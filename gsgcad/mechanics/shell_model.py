@@ -17,7 +17,11 @@ import scipy.sparse as sp
 
 from gsgcad.errors import InputError
 from gsgcad.mechanics.case import _solver as solver_options  # the frame case's "solver" rules
-from gsgcad.mechanics.shell_element import Mesh, energy_terms, pressure_terms
+from gsgcad.mechanics.arclength import _FLOOR, Point
+from gsgcad.mechanics.kernels import CONVERGED, CONVERGED_UNTRUSTED, UNTRUSTED
+from gsgcad.mechanics.linalg import _GROWTH, Factor, SymBand, _band_lu, _general_band, ldl_factor
+from gsgcad.mechanics.shell_element import Mesh, axisymmetric_terms
+from gsgcad.mechanics.shell_kernels import assemble_band, correct_band
 
 EDGES = {  # held axisymmetric dofs (0 = r, 1 = z, 2 = rot) per edge condition
     "apex": (0, 2),
@@ -95,18 +99,71 @@ class ShellModel:
         full[:3], full[-3:] = self.springs[0], self.springs[1]
         return full[self.free]
 
+    @property
+    def symmetric(self) -> bool:
+        """The tangent is symmetric: no pressure, or every end it acts on is held in z (an end
+        moving in z makes the follower pressure's load stiffness non-symmetric)."""
+        return all(e == "apex" or 1 in EDGES[e] for e in self.ends) or not np.any(self.pressure)
+
+    @cached_property
+    def _kernel(self) -> tuple:
+        """The compiled kernels' model arguments (shell_kernels.assemble_band's, up to springs) and
+        the lower bandwidth kl of the free-dof tangent."""
+        dofs = np.ascontiguousarray(self._scatter[0], dtype=np.int64)
+        held = dofs < 0
+        kl = int(np.max(np.where(held, -1, dofs).max(axis=1) - np.where(held, self.free.size, dofs).min(axis=1)))
+        args = self.mesh.kernel_args + (np.ascontiguousarray(self.pressure, dtype=float), dofs,
+                                        np.ascontiguousarray(self.dead[self.free]), self._springs)
+        return args, kl
+
+    def elements(self, u: np.ndarray):
+        """Element force, stiffness, pressure load and its stiffness at the free-dof state u
+        (shell_element.axisymmetric_terms)."""
+        return axisymmetric_terms(self.mesh, self.full(u), self.pressure)
+
     def load(self, u: np.ndarray) -> np.ndarray:
         """Reference load f_ext(u) on the free dofs (pressure follows the surface)."""
-        fp, _ = pressure_terms(self.mesh, self.full(u), self.pressure, 0)
-        return self._vector(fp) + self.dead[self.free]
+        return self._vector(self.elements(u)[2]) + self.dead[self.free]
 
     def assemble(self, u: np.ndarray, lam: float):
         """Residual f_int - lam f_ext and its Jacobian (CSC) on the free dofs."""
-        state = self.full(u)
-        fe, ke = energy_terms(self.mesh, state, 0)
-        fp, kp = pressure_terms(self.mesh, state, self.pressure, 0)
+        if self.symmetric:
+            r, K = self.assemble_band(u, lam)
+            return r, K.tocsc()
+        fe, ke, fp, kp = self.elements(u)
         res = self._vector(fe - lam * fp) + self._springs * u - lam * self.dead[self.free]
         return res, self._matrix(ke - lam * kp) + sp.diags(self._springs, format="csc")
+
+    def assemble_band(self, u: np.ndarray, lam: float):
+        """`assemble` with the Jacobian in symmetric band storage (linalg.SymBand, factorised by
+        L·D·Lᵀ), assembled by one compiled call; only for a `symmetric` model."""
+        args, kl = self._kernel
+        n = self.free.size
+        r, ab, f = np.zeros(n), np.zeros((kl + 1, n)), np.zeros(n)
+        assemble_band(*args, np.ascontiguousarray(u, dtype=float), float(lam), kl, r, ab, f)
+        return r, SymBand(ab, kl)
+
+    def correct(self, arc, base, t, h, u, lam, tol, max_iter, project=None):
+        """``Problem.corrector``: Arc.correct's Newton loop in one compiled call
+        (shell_kernels.correct_band) for a symmetric tangent."""
+        if project is not None:
+            return NotImplemented
+        args, kl = self._kernel
+        status, u, lam, ab, neg, logdet, sign, it, first, K, f = correct_band(
+            *args, kl, _GROWTH, base.u, float(base.lam), t.u, float(t.lam), float(h),
+            np.ascontiguousarray(u, dtype=float), float(lam), arc.w2, float(arc.c2), arc.tw, float(tol),
+            int(max_iter), _FLOOR)
+        if status == UNTRUSTED:
+            return NotImplemented  # the Python loop redoes it with pivoted solves where needed
+        arc.factorizations += it
+        if status == CONVERGED_UNTRUSTED:  # later solves with this state's K: pivoted (linalg._factor_symband)
+            P = _band_lu(_general_band(SymBand(K, kl)), kl, None)
+            F = Factor(P.solve, logdet, False, sign, negative=neg)
+        elif status == CONVERGED:
+            F = ldl_factor(ab, kl, neg, logdet, sign)
+        else:
+            return None
+        return Point(u, float(lam), F, f, it, float(first))
 
 
 def _meridian(case: dict) -> tuple[np.ndarray, np.ndarray]:

@@ -56,14 +56,16 @@ def _rotate(w: np.ndarray, v: np.ndarray) -> np.ndarray:
     return v * np.cos(a) + np.cross(k, v) * np.sin(a) + k * np.dot(k, v) * (1 - np.cos(a))
 
 
-def _energy_3d(mesh: Mesh, state: np.ndarray, e: int, q: np.ndarray, n: int, m: int = 48) -> float:
+def _energy_3d(mesh: Mesh, state: np.ndarray, e: int, q: np.ndarray, n: int, m: int = 48, density=None) -> float:
     """Element e's strain energy for harmonic amplitudes q, from Cartesian 3D vectors.
 
     Independent of the element code: the director is turned exactly (Rodrigues), the
     derivatives are central differences of the 3D fields, theta is integrated by m points.
+    density(eps) is the energy per reference area of the eight strains (default: eps.C.eps / 2).
     """
     L0, R0, phi0 = mesh.length[e], mesh.rmid[e], mesh.phi0[e]
     c = mesh.material()[e]
+    density = density or (lambda eps: 0.5 * eps @ c @ eps)
 
     def basis(th):
         return np.array([np.cos(th), np.sin(th), 0.0]), np.array([-np.sin(th), np.cos(th), 0.0]), np.array([0, 0, 1.0])
@@ -95,7 +97,7 @@ def _energy_3d(mesh: Mesh, state: np.ndarray, e: int, q: np.ndarray, n: int, m: 
         ref_kt = -R0 * np.sin(phi0)  # X_th . D_th of the reference frustum
         eps = np.array([0.5 * (xs @ xs - 1), 0.5 * (xt @ xt - R0**2) / R0**2, xs @ xt / R0, xs @ ds,
                         (xt @ dt - ref_kt) / R0**2, (xs @ dt + xt @ ds) / R0, xs @ dd, xt @ dd / R0])
-        total += 0.5 * eps @ c @ eps * R0 * L0 * 2 * np.pi / m
+        total += density(eps) * R0 * L0 * 2 * np.pi / m
     return total
 
 

@@ -1,0 +1,307 @@
+"""Compiled (numba) axisymmetric shell element, its assembly into symmetric band storage and the
+Newton corrector on it (N, mm, MPa, rad).
+
+Why compiled: the palm's shell paths take ~600 (point load) and ~1900 (pressure) assemblies of
+a 30-170 dof tangent; in numpy each cost ~2 ms of call overhead on arrays of a few dozen
+entries. Here an element is < 1 µs, and a corrector step (assemblies, L·D·Lᵀ, solves) one call.
+
+The element is `shell_element`'s at wave number n = 0, written out: there every strain is a
+function of five quantities at the element's middle that are linear in the six nodal dofs
+[u_r1, u_z1, beta1, u_r2, u_z2, beta2],
+
+    a1, a2 = x_s = ((r2 - r1) / L0, (z2 - z1) / L0)   meridian tangent (current positions)
+    rho   = R0 + (u_r1 + u_r2) / 2                     hoop radius
+    psi   = phi0 + (beta1 + beta2) / 2                 director angle, d = (-sin psi, cos psi)
+    kap   = (beta2 - beta1) / L0                       its meridional rate, d_s = -kap t
+
+    eps_s = (a1^2 + a2^2 - 1) / 2,   eps_th = (rho^2 - R0^2) / (2 R0^2),
+    kap_s = x_s.d_s = -kap (a1 cos psi + a2 sin psi),
+    kap_th = (x_th.d_th - X_th.D_th) / R0^2 = (-rho sin psi + R0 sin phi0) / R0^2,
+    gam_s = x_s.d = -a1 sin psi + a2 cos psi
+
+(gam_sth, kap_sth and gam_th vanish identically at n = 0). So the element force is
+Aᵀ ∇_y W and its tangent Aᵀ ∇²_y W A, y = (a1, a2, rho, psi, kap), A the constant map from
+the nodal dofs to y: exact first and second derivatives of the same discrete energy that
+`shell_element.energy_terms` expands by director calculus for any n (the tests compare both).
+The follower pressure is `shell_element.pressure_terms` at n = 0, two Gauss points.
+
+Band storage and the L·D·Lᵀ are those of the frame engine (`kernels`: ``ab[i − j, j] = K[i, j]``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from gsgcad.mechanics.kernels import CONVERGED, CONVERGED_UNTRUSTED, FAILED, UNTRUSTED, ldl_band, ldl_solve
+
+_TWO_PI = 2.0 * math.pi
+_G1 = 0.5 - 0.5 / math.sqrt(3.0)  # two-point Gauss abscissae on [0, 1]
+_G2 = 0.5 + 0.5 / math.sqrt(3.0)
+_AY = np.array([[0, 2], [1, 2], [3, 4]] * 2)  # y entries of each nodal dof: u_r (a1, rho), u_z (a2), beta (psi, kap)
+
+
+@njit(cache=True)
+def yeoh_membrane(e_s, e_th, gam, t0, c10, c20, c30, sig, tan):
+    """Incompressible Yeoh sheet in plane stress (see `shell_element.Mesh.stress`): membrane
+    resultants sig (3,) and their tangent tan (3, 3) on (eps_s, eps_th, gam_sth), written in place."""
+    c11 = 1.0 + 2.0 * e_s
+    c22 = 1.0 + 2.0 * e_th
+    d = c11 * c22 - gam * gam
+    x = c11 + c22 + 1.0 / d - 3.0
+    w1 = c10 + 2.0 * c20 * x + 3.0 * c30 * x * x
+    w2 = 2.0 * c20 + 6.0 * c30 * x
+    dd0, dd1, dd2 = 2.0 * c22, 2.0 * c11, -2.0 * gam  # dD/de
+    d2 = d * d
+    di0, di1, di2 = 2.0 - dd0 / d2, 2.0 - dd1 / d2, -dd2 / d2  # dI1/de
+    d3 = d2 * d
+    dd = (dd0, dd1, dd2)
+    di = (di0, di1, di2)
+    for i in range(3):
+        sig[i] = t0 * w1 * di[i]
+        for j in range(3):  # d2 I1/de2 = 2 dD dD^T / D^3 - d2D/de2 / D^2, d2D/de2 = [[0,4,0],[4,0,0],[0,0,-2]]
+            dii = 2.0 * dd[i] * dd[j] / d3
+            if (i == 0 and j == 1) or (i == 1 and j == 0):
+                dii -= 4.0 / d2
+            elif i == 2 and j == 2:
+                dii += 2.0 / d2
+            tan[i, j] = t0 * (w2 * di[i] * di[j] + w1 * dii)
+
+
+@njit(cache=True)
+def yeoh_stress(e, t, c10, c20, c30, sig, cmat):
+    """`yeoh_membrane` per element: rows/blocks 0:3 of sig (ne, 8) and cmat (ne, 8, 8) overwritten."""
+    s = np.empty(3)
+    k = np.empty((3, 3))
+    for el in range(e.shape[0]):
+        yeoh_membrane(e[el, 0], e[el, 1], e[el, 2], t[el], c10, c20, c30, s, k)
+        for i in range(3):
+            sig[el, i] = s[i]
+            for j in range(3):
+                cmat[el, i, j] = k[i, j]
+
+
+@njit(cache=True)
+def scratch():
+    """Work arrays of `element`, made once per assembly: D and H (5, 5), the y-coefficients AC
+    (6, 2), H A (5, 6), Yeoh's stress (3,) and tangent (3, 3)."""
+    return np.empty((5, 5)), np.empty((5, 5)), np.empty((6, 2)), np.empty((5, 6)), np.empty(3), np.empty((3, 3))
+
+
+@njit(cache=True)
+def element(el, r0, z0, L0, R0, phi0, cmat, t, yeoh, p, st, fe, ke, fp, kp, wk):
+    """Element el at nodal state st [u_r1, u_z1, beta1, u_r2, u_z2, beta2]: internal force fe (6,),
+    stiffness ke (6, 6), follower-pressure load fp (6,) and its derivative kp = dfp/dq (6, 6),
+    all totals over the circumference, written in place. yeoh: [C10, C20, C30], C10 = 0 for the
+    linear membrane; p: pressure per element (MPa); wk: `scratch()`."""
+    D, H, AC, HA, sm, km = wk
+    L, R = L0[el], R0[el]
+    x1, x2 = r0[el] + st[0], r0[el + 1] + st[3]
+    h1, h2 = z0[el] + st[1], z0[el + 1] + st[4]
+    a1, a2 = (x2 - x1) / L, (h2 - h1) / L
+    rho = R + 0.5 * (st[0] + st[3])
+    psi = phi0[el] + 0.5 * (st[2] + st[5])
+    kap = (st[5] - st[2]) / L
+    c, s = math.cos(psi), math.sin(psi)
+    R2 = R * R
+    ac = a1 * c + a2 * s
+    an = a1 * s - a2 * c
+    e0 = 0.5 * (a1 * a1 + a2 * a2 - 1.0)  # eps_s
+    e1 = 0.5 * (rho * rho - R2) / R2  # eps_th
+    e2 = -kap * ac  # kap_s
+    e3 = (-rho * s + R * math.sin(phi0[el])) / R2  # kap_th
+    e4 = -a1 * s + a2 * c  # gam_s
+    D[:, :] = 0.0  # d strain / d y, y = (a1, a2, rho, psi, kap)
+    D[0, 0], D[0, 1] = a1, a2
+    D[1, 2] = rho / R2
+    D[2, 0], D[2, 1], D[2, 3], D[2, 4] = -kap * c, -kap * s, kap * an, -ac
+    D[3, 2], D[3, 3] = -s / R2, -rho * c / R2
+    D[4, 0], D[4, 1], D[4, 3] = -s, c, -ac
+    # the material is block-diagonal: membrane (strains 0, 1), bending (3, 4), shear (6)
+    m00, m01, m10, m11 = cmat[el, 0, 0], cmat[el, 0, 1], cmat[el, 1, 0], cmat[el, 1, 1]
+    b00, b01, b10, b11 = cmat[el, 3, 3], cmat[el, 3, 4], cmat[el, 4, 3], cmat[el, 4, 4]
+    g = cmat[el, 6, 6]
+    n0, n1 = m00 * e0 + m01 * e1, m10 * e0 + m11 * e1
+    if yeoh[0] > 0.0:
+        yeoh_membrane(e0, e1, 0.0, t[el], yeoh[0], yeoh[1], yeoh[2], sm, km)
+        n0, n1 = sm[0], sm[1]
+        m00, m01, m10, m11 = km[0, 0], km[0, 1], km[1, 0], km[1, 1]
+    q0, q1, q2 = b00 * e2 + b01 * e3, b10 * e2 + b11 * e3, g * e4
+    # W's gradient gy = D^T sig and Hessian H = D^T C D + sum_i sig_i d2(strain_i)/dy2 in y
+    for k in range(5):
+        dk0, dk1, dk2, dk3, dk4 = D[0, k], D[1, k], D[2, k], D[3, k], D[4, k]
+        for m in range(k, 5):
+            d0, d1, d2, d3, d4 = D[0, m], D[1, m], D[2, m], D[3, m], D[4, m]
+            H[k, m] = (dk0 * (m00 * d0 + m01 * d1) + dk1 * (m10 * d0 + m11 * d1)
+                       + dk2 * (b00 * d2 + b01 * d3) + dk3 * (b10 * d2 + b11 * d3) + dk4 * g * d4)
+    H[0, 0] += n0
+    H[1, 1] += n0
+    H[2, 2] += n1 / R2
+    H[0, 3] += q0 * kap * s - q2 * c
+    H[1, 3] += -q0 * kap * c - q2 * s
+    H[0, 4] += -q0 * c
+    H[1, 4] += -q0 * s
+    H[2, 3] += -q1 * c / R2
+    H[3, 4] += q0 * an
+    H[3, 3] += q0 * kap * ac + q1 * rho * s / R2 + q2 * an
+    for k in range(5):
+        for m in range(k):
+            H[k, m] = H[m, k]
+    gy0 = n0 * a1 + q0 * D[2, 0] + q2 * D[4, 0]
+    gy1 = n0 * a2 + q0 * D[2, 1] + q2 * D[4, 1]
+    gy2 = n1 * D[1, 2] + q1 * D[3, 2]
+    gy3 = q0 * D[2, 3] + q1 * D[3, 3] + q2 * D[4, 3]
+    gy4 = q0 * D[2, 4]
+    gy = (gy0, gy1, gy2, gy3, gy4)
+    # y = A q, A's two nonzeros per nodal dof at y entries _AY with coefficients AC; ke = w A^T H A
+    il = 1.0 / L
+    AC[0, 0], AC[0, 1], AC[1, 0], AC[1, 1], AC[2, 0], AC[2, 1] = -il, 0.5, -il, 0.0, 0.5, -il
+    AC[3, 0], AC[3, 1], AC[4, 0], AC[4, 1], AC[5, 0], AC[5, 1] = il, 0.5, il, 0.0, 0.5, il
+    w = _TWO_PI * R * L
+    for b in range(6):
+        j0, j1 = _AY[b, 0], _AY[b, 1]
+        fe[b] = w * (gy[j0] * AC[b, 0] + gy[j1] * AC[b, 1])
+        for k in range(5):
+            HA[k, b] = H[k, j0] * AC[b, 0] + H[k, j1] * AC[b, 1]
+    for a in range(6):
+        j0, j1 = _AY[a, 0], _AY[a, 1]
+        for b in range(6):
+            ke[a, b] = w * (AC[a, 0] * HA[j0, b] + AC[a, 1] * HA[j1, b])
+    fp[:] = 0.0
+    kp[:, :] = 0.0
+    if p[el] == 0.0:
+        return
+    # load p (x_xi x x_th) = p rg (-dz, 0, dr) at two Gauss points, and its derivative
+    dr, dz = x2 - x1, h2 - h1
+    wgt = 0.5 * _TWO_PI * p[el]
+    for xi in (_G1, _G2):
+        rg = (1.0 - xi) * x1 + xi * x2
+        shape = (1.0 - xi, xi)
+        for na in range(2):
+            fp[3 * na] += wgt * rg * (-dz * shape[na])
+            fp[3 * na + 1] += wgt * rg * (dr * shape[na])
+            for nb in range(2):
+                slope = 2.0 * nb - 1.0
+                kp[3 * na, 3 * nb] += wgt * shape[na] * (-dz * shape[nb])
+                kp[3 * na, 3 * nb + 1] += wgt * shape[na] * (-slope * rg)
+                kp[3 * na + 1, 3 * nb] += wgt * shape[na] * (slope * rg + dr * shape[nb])
+
+
+@njit(cache=True)
+def element_terms(r0, z0, L0, R0, phi0, cmat, t, yeoh, p, state):
+    """`element` for every element at the nodal state (nn, 3): fe, ke, fp, kp stacked over elements."""
+    ne = L0.shape[0]
+    fe, ke = np.empty((ne, 6)), np.empty((ne, 6, 6))
+    fp, kp = np.empty((ne, 6)), np.empty((ne, 6, 6))
+    st = np.empty(6)
+    wk = scratch()
+    for el in range(ne):
+        for i in range(6):
+            st[i] = state[el + i // 3, i % 3]
+        element(el, r0, z0, L0, R0, phi0, cmat, t, yeoh, p, st, fe[el], ke[el], fp[el], kp[el], wk)
+    return fe, ke, fp, kp
+
+
+@njit(cache=True)
+def assemble_band(r0, z0, L0, R0, phi0, cmat, t, yeoh, p, edofs, dead, springs, u, lam, kl, r, ab, f):
+    """Residual f_int − λ f_ext + springs·u into r (n,), the lower band of its tangent into ab
+    (kl + 1, n) and the load f_ext(u) into f (n,); all three zero on entry. edofs (ne, 6): free-dof
+    index of each element dof, −1 where held (held dofs are zero); springs: diagonal edge springs
+    and dead: dead load, on the free dofs. The lower triangle only: the caller's tangent is
+    symmetric (follower pressure with the edges it acts on held in z). False if r is not finite."""
+    st = np.empty(6)
+    fe, ke = np.empty(6), np.empty((6, 6))
+    fp, kp = np.empty(6), np.empty((6, 6))
+    wk = scratch()
+    for el in range(L0.shape[0]):
+        for i in range(6):
+            g = edofs[el, i]
+            st[i] = u[g] if g >= 0 else 0.0
+        element(el, r0, z0, L0, R0, phi0, cmat, t, yeoh, p, st, fe, ke, fp, kp, wk)
+        for i in range(6):
+            gi = edofs[el, i]
+            if gi < 0:
+                continue
+            r[gi] += fe[i] - lam * fp[i]
+            f[gi] += fp[i]
+            for j in range(6):
+                gj = edofs[el, j]
+                if gj < 0 or gj > gi:
+                    continue
+                ab[gi - gj, gj] += ke[i, j] - lam * kp[i, j]
+    ok = True
+    for d in range(u.shape[0]):
+        r[d] += springs[d] * u[d] - lam * dead[d]
+        f[d] += dead[d]
+        ab[0, d] += springs[d]
+        ok = ok and math.isfinite(r[d])
+    return ok
+
+
+@njit(cache=True)
+def correct_band(r0, z0, L0, R0, phi0, cmat, t, yeoh, p, edofs, dead, springs, kl, growth,
+                 base_u, base_lam, tu, tlam, h, u0, lam0, w2, c2, tw, tol, max_iter, floor):
+    """``arclength.Arc.correct``'s Newton loop on the hyperplane ⟨t, x − base⟩ = h from the guess
+    (u0, lam0), every iteration compiled, with the acceptance rules and statuses of the frame's
+    ``kernels.correct_band`` (see there; no mirror projection). Returns (status, u, λ, factor ab,
+    negative pivots, log|det|, sign det, iterations, first correction, K and f_ext of the last
+    iterate)."""
+    n = base_u.shape[0]
+    u = u0.copy()
+    lam = lam0
+    wt = w2 * tu
+    ctl = c2 * tlam
+    sc = math.sqrt(c2)
+    prev = np.inf
+    first = np.inf
+    r = np.empty(n)
+    f = np.empty(n)
+    ab = np.empty((kl + 1, n))
+    K = np.empty((kl + 1, n))
+    rhs = np.empty((n, 2))
+    bad = FAILED
+    for it in range(1, max_iter + 1):
+        r[:] = 0.0
+        f[:] = 0.0
+        ab[:] = 0.0
+        if not assemble_band(r0, z0, L0, R0, phi0, cmat, t, yeoh, p, edofs, dead, springs, u, lam, kl, r, ab, f):
+            return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K, f
+        K[:, :] = ab
+        neg, logdet, sign, zero, big = ldl_band(ab, kl)
+        if zero:
+            return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K, f
+        untrusted = big > growth
+        if untrusted:
+            bad = UNTRUSTED
+        for i in range(n):
+            rhs[i, 0] = -r[i]
+            rhs[i, 1] = f[i]
+        x = ldl_solve(ab, kl, rhs)
+        g = ctl * (lam - base_lam) - h
+        wa = 0.0
+        wb = 0.0
+        for i in range(n):
+            g += wt[i] * (u[i] - base_u[i])
+            wa += wt[i] * x[i, 0]
+            wb += wt[i] * x[i, 1]
+        dlam = -(g + wa) / (wb + ctl)
+        err = sc * abs(dlam)
+        for i in range(n):
+            du = x[i, 0] + dlam * x[i, 1]
+            u[i] += du
+            e = abs(tw[i] * du)
+            err = e if not e <= err else err  # NaN propagates, as np.max would
+        lam += dlam
+        if not math.isfinite(err):
+            return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K, f
+        if it == 1:
+            first = err
+        rho = err / prev if it > 1 else np.inf
+        if err <= tol or (rho <= 0.5 and err * rho / (1.0 - rho) <= tol) or (err <= floor * tol and err > 0.25 * prev):
+            return (CONVERGED_UNTRUSTED if untrusted else CONVERGED), u, lam, ab, neg, logdet, sign, it, first, K, f
+        if it > 2 and err > prev:
+            return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K, f
+        prev = err
+    return bad, u, lam, ab, -1, -np.inf, 0.0, max_iter, first, K, f
