@@ -23,7 +23,7 @@ function of five quantities at the element's middle that are linear in the six n
 Aᵀ ∇_y W and its tangent Aᵀ ∇²_y W A, y = (a1, a2, rho, psi, kap), A the constant map from
 the nodal dofs to y: exact first and second derivatives of the same discrete energy that
 `shell_element.energy_terms` expands by director calculus for any n (the tests compare both).
-The follower pressure is `shell_element.pressure_terms` at n = 0, two Gauss points.
+The follower pressure is `shell_element.pressure_terms` at n = 0, integrated in closed form.
 
 Band storage and the L·D·Lᵀ are those of the frame engine (`kernels`: ``ab[i − j, j] = K[i, j]``).
 """
@@ -38,8 +38,6 @@ from numba import njit
 from gsgcad.mechanics.kernels import CONVERGED, CONVERGED_UNTRUSTED, FAILED, UNTRUSTED, ldl_band, ldl_solve
 
 _TWO_PI = 2.0 * math.pi
-_G1 = 0.5 - 0.5 / math.sqrt(3.0)  # two-point Gauss abscissae on [0, 1]
-_G2 = 0.5 + 0.5 / math.sqrt(3.0)
 _AY = np.array([[0, 2], [1, 2], [3, 4]] * 2)  # y entries of each nodal dof: u_r (a1, rho), u_z (a2), beta (psi, kap)
 
 
@@ -85,9 +83,9 @@ def yeoh_stress(e, t, c10, c20, c30, sig, cmat):
 
 @njit(cache=True)
 def scratch():
-    """Work arrays of `element`, made once per assembly: D and H (5, 5), the y-coefficients AC
-    (6, 2), H A (5, 6), Yeoh's stress (3,) and tangent (3, 3)."""
-    return np.empty((5, 5)), np.empty((5, 5)), np.empty((6, 2)), np.empty((5, 6)), np.empty(3), np.empty((3, 3))
+    """Work arrays of `element`, made once per assembly: H (5, 5), the y-coefficients AC (6, 2),
+    H A (5, 6), Yeoh's stress (3,) and tangent (3, 3)."""
+    return np.empty((5, 5)), np.empty((6, 2)), np.empty((5, 6)), np.empty(3), np.empty((3, 3))
 
 
 @njit(cache=True)
@@ -96,7 +94,7 @@ def element(el, r0, z0, L0, R0, phi0, cmat, t, yeoh, p, st, fe, ke, fp, kp, wk):
     stiffness ke (6, 6), follower-pressure load fp (6,) and its derivative kp = dfp/dq (6, 6),
     all totals over the circumference, written in place. yeoh: [C10, C20, C30], C10 = 0 for the
     linear membrane; p: pressure per element (MPa); wk: `scratch()`."""
-    D, H, AC, HA, sm, km = wk
+    H, AC, HA, sm, km = wk
     L, R = L0[el], R0[el]
     x1, x2 = r0[el] + st[0], r0[el + 1] + st[3]
     h1, h2 = z0[el] + st[1], z0[el + 1] + st[4]
@@ -113,12 +111,12 @@ def element(el, r0, z0, L0, R0, phi0, cmat, t, yeoh, p, st, fe, ke, fp, kp, wk):
     e2 = -kap * ac  # kap_s
     e3 = (-rho * s + R * math.sin(phi0[el])) / R2  # kap_th
     e4 = -a1 * s + a2 * c  # gam_s
-    D[:, :] = 0.0  # d strain / d y, y = (a1, a2, rho, psi, kap)
-    D[0, 0], D[0, 1] = a1, a2
-    D[1, 2] = rho / R2
-    D[2, 0], D[2, 1], D[2, 3], D[2, 4] = -kap * c, -kap * s, kap * an, -ac
-    D[3, 2], D[3, 3] = -s / R2, -rho * c / R2
-    D[4, 0], D[4, 1], D[4, 3] = -s, c, -ac
+    # d strain / d y, y = (a1, a2, rho, psi, kap): rows eps_s (a1, a2, 0, 0, 0), eps_th (0, 0, rr, 0, 0),
+    # kap_s (u0, u1, 0, u3, u4), kap_th (0, 0, v2, v3, 0), gam_s (w0, w1, 0, w3, 0)
+    rr = rho / R2
+    u0, u1, u3, u4 = -kap * c, -kap * s, kap * an, -ac
+    v2, v3 = -s / R2, -rho * c / R2
+    w0, w1, w3 = -s, c, -ac
     # the material is block-diagonal: membrane (strains 0, 1), bending (3, 4), shear (6)
     m00, m01, m10, m11 = cmat[el, 0, 0], cmat[el, 0, 1], cmat[el, 1, 0], cmat[el, 1, 1]
     b00, b01, b10, b11 = cmat[el, 3, 3], cmat[el, 3, 4], cmat[el, 4, 3], cmat[el, 4, 4]
@@ -129,32 +127,29 @@ def element(el, r0, z0, L0, R0, phi0, cmat, t, yeoh, p, st, fe, ke, fp, kp, wk):
         n0, n1 = sm[0], sm[1]
         m00, m01, m10, m11 = km[0, 0], km[0, 1], km[1, 0], km[1, 1]
     q0, q1, q2 = b00 * e2 + b01 * e3, b10 * e2 + b11 * e3, g * e4
-    # W's gradient gy = D^T sig and Hessian H = D^T C D + sum_i sig_i d2(strain_i)/dy2 in y
-    for k in range(5):
-        dk0, dk1, dk2, dk3, dk4 = D[0, k], D[1, k], D[2, k], D[3, k], D[4, k]
-        for m in range(k, 5):
-            d0, d1, d2, d3, d4 = D[0, m], D[1, m], D[2, m], D[3, m], D[4, m]
-            H[k, m] = (dk0 * (m00 * d0 + m01 * d1) + dk1 * (m10 * d0 + m11 * d1)
-                       + dk2 * (b00 * d2 + b01 * d3) + dk3 * (b10 * d2 + b11 * d3) + dk4 * g * d4)
+    # W's gradient gy = D^T sig and Hessian H = D^T C D + sum_i sig_i d2(strain_i)/dy2 in y;
+    # C D's rows, then D^T (C D) row by row over D's nonzeros
+    M0 = (m00 * a1, m00 * a2, m01 * rr, 0.0, 0.0)
+    M1 = (m10 * a1, m10 * a2, m11 * rr, 0.0, 0.0)
+    B2 = (b00 * u0, b00 * u1, b01 * v2, b00 * u3 + b01 * v3, b00 * u4)
+    B3 = (b10 * u0, b10 * u1, b11 * v2, b10 * u3 + b11 * v3, b10 * u4)
+    G = (g * w0, g * w1, 0.0, g * w3, 0.0)
+    for m in range(5):
+        H[0, m] = a1 * M0[m] + u0 * B2[m] + w0 * G[m]
+        H[1, m] = a2 * M0[m] + u1 * B2[m] + w1 * G[m]
+        H[2, m] = rr * M1[m] + v2 * B3[m]
+        H[3, m] = u3 * B2[m] + v3 * B3[m] + w3 * G[m]
+        H[4, m] = u4 * B2[m]
     H[0, 0] += n0
     H[1, 1] += n0
     H[2, 2] += n1 / R2
-    H[0, 3] += q0 * kap * s - q2 * c
-    H[1, 3] += -q0 * kap * c - q2 * s
-    H[0, 4] += -q0 * c
-    H[1, 4] += -q0 * s
-    H[2, 3] += -q1 * c / R2
-    H[3, 4] += q0 * an
     H[3, 3] += q0 * kap * ac + q1 * rho * s / R2 + q2 * an
-    for k in range(5):
-        for m in range(k):
-            H[k, m] = H[m, k]
-    gy0 = n0 * a1 + q0 * D[2, 0] + q2 * D[4, 0]
-    gy1 = n0 * a2 + q0 * D[2, 1] + q2 * D[4, 1]
-    gy2 = n1 * D[1, 2] + q1 * D[3, 2]
-    gy3 = q0 * D[2, 3] + q1 * D[3, 3] + q2 * D[4, 3]
-    gy4 = q0 * D[2, 4]
-    gy = (gy0, gy1, gy2, gy3, gy4)
+    for k, m, v in ((0, 3, q0 * kap * s - q2 * c), (1, 3, -q0 * kap * c - q2 * s), (0, 4, -q0 * c),
+                    (1, 4, -q0 * s), (2, 3, -q1 * c / R2), (3, 4, q0 * an)):
+        H[k, m] += v
+        H[m, k] += v
+    gy = (n0 * a1 + q0 * u0 + q2 * w0, n0 * a2 + q0 * u1 + q2 * w1, n1 * rr + q1 * v2,
+          q0 * u3 + q1 * v3 + q2 * w3, q0 * u4)
     # y = A q, A's two nonzeros per nodal dof at y entries _AY with coefficients AC; ke = w A^T H A
     il = 1.0 / L
     AC[0, 0], AC[0, 1], AC[1, 0], AC[1, 1], AC[2, 0], AC[2, 1] = -il, 0.5, -il, 0.0, 0.5, -il
@@ -167,26 +162,27 @@ def element(el, r0, z0, L0, R0, phi0, cmat, t, yeoh, p, st, fe, ke, fp, kp, wk):
             HA[k, b] = H[k, j0] * AC[b, 0] + H[k, j1] * AC[b, 1]
     for a in range(6):
         j0, j1 = _AY[a, 0], _AY[a, 1]
-        for b in range(6):
-            ke[a, b] = w * (AC[a, 0] * HA[j0, b] + AC[a, 1] * HA[j1, b])
+        for b in range(a + 1):
+            ke[a, b] = ke[b, a] = w * (AC[a, 0] * HA[j0, b] + AC[a, 1] * HA[j1, b])
     fp[:] = 0.0
     kp[:, :] = 0.0
     if p[el] == 0.0:
         return
-    # load p (x_xi x x_th) = p rg (-dz, 0, dr) at two Gauss points, and its derivative
+    # load p (x_xi x x_th) = p r(xi) (-dz, 0, dr) on the linear shape functions N1 = 1 - xi,
+    # N2 = xi, and its derivative: integrals of quadratics in xi, in closed form
     dr, dz = x2 - x1, h2 - h1
-    wgt = 0.5 * _TWO_PI * p[el]
-    for xi in (_G1, _G2):
-        rg = (1.0 - xi) * x1 + xi * x2
-        shape = (1.0 - xi, xi)
-        for na in range(2):
-            fp[3 * na] += wgt * rg * (-dz * shape[na])
-            fp[3 * na + 1] += wgt * rg * (dr * shape[na])
-            for nb in range(2):
-                slope = 2.0 * nb - 1.0
-                kp[3 * na, 3 * nb] += wgt * shape[na] * (-dz * shape[nb])
-                kp[3 * na, 3 * nb + 1] += wgt * shape[na] * (-slope * rg)
-                kp[3 * na + 1, 3 * nb] += wgt * shape[na] * (slope * rg + dr * shape[nb])
+    P = _TWO_PI * p[el]
+    i1, i2 = P * (x1 / 3.0 + x2 / 6.0), P * (x1 / 6.0 + x2 / 3.0)  # P int N_a r dxi
+    for na in range(2):
+        ia = i1 if na == 0 else i2
+        fp[3 * na] = -dz * ia
+        fp[3 * na + 1] = dr * ia
+        for nb in range(2):
+            mab = P * (1.0 / 3.0 if na == nb else 1.0 / 6.0)  # P int N_a N_b dxi
+            slope = 2.0 * nb - 1.0  # dN_b/dxi
+            kp[3 * na, 3 * nb] = -dz * mab
+            kp[3 * na, 3 * nb + 1] = -slope * ia
+            kp[3 * na + 1, 3 * nb] = slope * ia + dr * mab
 
 
 @njit(cache=True)
