@@ -24,7 +24,6 @@ import subprocess
 import sys
 import tempfile
 import time
-import timeit
 from pathlib import Path
 from unittest import mock
 
@@ -55,9 +54,16 @@ def baseline_solver(rev: str):
 
 
 def _median(fun, repeat: int):
-    """Median wall time of fun() over `repeat` calls after one untimed call, and that call's result."""
+    """Median wall and CPU (this process) time of fun() over `repeat` calls after one untimed call,
+    and that call's result. On a shared machine the CPU time is the steadier of the two."""
     out = fun()
-    return statistics.median(timeit.repeat(fun, number=1, repeat=repeat)), out
+    wall, cpu = [], []
+    for _ in range(repeat):
+        w, c = time.perf_counter(), time.process_time()
+        fun()
+        wall.append(time.perf_counter() - w)
+        cpu.append(time.process_time() - c)
+    return statistics.median(wall), statistics.median(cpu), out
 
 
 def _point(spec, n: int, solve):
@@ -93,22 +99,23 @@ def main() -> None:
     _point(spec, 8, analyze_shell)  # numba's kernels from the on-disk cache, or compiled
     first_call = time.perf_counter() - t
 
-    print(f"{'elements':>8} {'what':>10} {'steps/asm':>10} {'ms':>8} {'base s/asm':>11} {'base ms':>9} {'ratio':>7}"
-          f" {'max rel diff':>12}")
+    print(f"{'elements':>8} {'what':>8} {'steps/asm':>18} {'ms':>7} {'cpu ms':>7} {'base steps/asm':>18} {'base ms':>8}"
+          f" {'ratio':>6} {'max rel diff':>12}")
     for n in args.sizes:
         for what, run in (("trigger", _point), ("all", _all)):
-            t_new, out = _median(lambda: run(spec, n, analyze_shell), args.repeat)
+            t_new, cpu, out = _median(lambda: run(spec, n, analyze_shell), args.repeat)
             answers, metrics = ((out[0],), out[1]) if what == "trigger" else ((out.point, out.pressure), out.metrics)
             work = " ".join(_work(a) for a in answers)
-            row = f"{n:>8} {what:>10} {work:>10} {1e3 * t_new:>8.1f}"
+            row = f"{n:>8} {what:>8} {work:>18} {1e3 * t_new:>7.1f} {1e3 * cpu:>7.1f}"
             if old is not None:
-                t_old, ref = _median(lambda: run(spec, n, old), args.baseline_repeat)
+                t_old, _, ref = _median(lambda: run(spec, n, old), args.baseline_repeat)
                 ref_answers, ref_metrics = ((ref[0],), ref[1]) if what == "trigger" else ((ref.point, ref.pressure), ref.metrics)
                 base_work = " ".join(_work(a) for a in ref_answers)
-                row += f" {base_work:>11} {1e3 * t_old:>9.1f} {t_old / t_new:>7.1f} {_diff(metrics, ref_metrics):>12.1e}"
+                row += f" {base_work:>18} {1e3 * t_old:>8.0f} {t_old / t_new:>6.1f} {_diff(metrics, ref_metrics):>12.1e}"
             print(row, flush=True)
     print(f"first call (numba kernels from the on-disk cache, or compiled if none): {first_call:.2f} s, not in the medians")
     print("trigger: palm-centre path and its metrics; all: palm-centre and pressure paths (steps/assemblies of each).")
+    print("ms: median wall time; cpu ms: median CPU time of this process; ratio: of the wall-time medians.")
     print("max rel diff: largest relative difference of the metrics (but the energy barrier) against the baseline.")
 
 
