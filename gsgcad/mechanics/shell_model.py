@@ -101,8 +101,8 @@ class ShellModel:
 
     @property
     def symmetric(self) -> bool:
-        """The tangent is symmetric: no pressure, or every end it acts on is held in z (an end
-        moving in z makes the follower pressure's load stiffness non-symmetric)."""
+        """The tangent is symmetric: no pressure, or both ends held in z (an apex, or an edge that
+        holds z); an end moving in z makes the follower pressure's load stiffness non-symmetric."""
         return all(e == "apex" or 1 in EDGES[e] for e in self.ends) or not np.any(self.pressure)
 
     @cached_property
