@@ -140,6 +140,9 @@ def element(el, r0, z0, L0, R0, phi0, cmat, t, yeoh, p, st, fe, ke, fp, kp, wk):
         H[2, m] = rr * M1[m] + v2 * B3[m]
         H[3, m] = u3 * B2[m] + v3 * B3[m] + w3 * G[m]
         H[4, m] = u4 * B2[m]
+    # the strains' second derivatives (nonzero ones): eps_s (a1 a1) = (a2 a2) = 1; eps_th (rho rho) = 1/R0^2;
+    # kap_s (a1 psi) = kap s, (a1 kap) = -c, (a2 psi) = -kap c, (a2 kap) = -s, (psi psi) = kap ac, (psi kap) = an;
+    # kap_th (rho psi) = -c/R0^2, (psi psi) = rho s/R0^2; gam_s (a1 psi) = -c, (a2 psi) = -s, (psi psi) = an
     H[0, 0] += n0
     H[1, 1] += n0
     H[2, 2] += n1 / R2
