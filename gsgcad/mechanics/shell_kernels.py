@@ -26,6 +26,9 @@ the nodal dofs to y: exact first and second derivatives of the same discrete ene
 The follower pressure is `shell_element.pressure_terms` at n = 0, integrated in closed form.
 
 Band storage and the L·D·Lᵀ are those of the frame engine (`kernels`: ``ab[i − j, j] = K[i, j]``).
+``cache=True`` as there; numba's on-disk cache is keyed on this file alone, and `correct_band`'s
+machine code includes `kernels.ldl_band` / `ldl_solve`: after changing those, touch this file
+(test_shell_kernels' comparison with the Python corrector, which calls them afresh, shows a stale one).
 """
 
 from __future__ import annotations
