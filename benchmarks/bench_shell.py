@@ -34,7 +34,7 @@ from gsgcad.mechanics import analyze_shell
 from gsgcad.spec import load_spec
 
 ROOT = Path(__file__).resolve().parents[1]
-BASELINE = "36c12f5"  # main before the compiled shell element: numpy energy_terms / pressure_terms
+BASELINE = "fbdac69"  # main before the compiled shell element: numpy energy_terms / pressure_terms
 MODULES = ("shell", "shell_model", "shell_element", "harmonics")
 
 
