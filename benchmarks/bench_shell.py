@@ -80,9 +80,13 @@ def _work(answer: dict) -> str:
     return f"{answer['model']['steps']}/{answer['model']['factorizations']}"
 
 
-def _diff(a: dict, b: dict) -> float:
-    keys = [k for k, v in a.items() if isinstance(v, float) and k != "energy_barrier_mJ"]
-    return max(abs(a[k] - b[k]) / max(abs(b[k]), 1e-300) for k in keys)
+def _diff(a: dict, b: dict) -> str:
+    """Largest relative difference of the metrics both give (the energy barrier aside), and the
+    names of those only one of them gives."""
+    keys = [k for k, v in a.items() if isinstance(v, float) and isinstance(b[k], float) and k != "energy_barrier_mJ"]
+    worst = max(abs(a[k] - b[k]) / max(abs(b[k]), 1e-300) for k in keys)
+    odd = [k for k in a if (a[k] is None) != (b[k] is None)]
+    return f"{worst:.1e}" + "".join(f" ({k}: {a[k]} here, {b[k]} there)" for k in odd)
 
 
 def main() -> None:
@@ -111,12 +115,13 @@ def main() -> None:
                 t_old, _, ref = _median(lambda: run(spec, n, old), args.baseline_repeat)
                 ref_answers, ref_metrics = ((ref[0],), ref[1]) if what == "trigger" else ((ref.point, ref.pressure), ref.metrics)
                 base_work = " ".join(_work(a) for a in ref_answers)
-                row += f" {base_work:>18} {1e3 * t_old:>8.0f} {t_old / t_new:>6.1f} {_diff(metrics, ref_metrics):>12.1e}"
+                row += f" {base_work:>18} {1e3 * t_old:>8.0f} {t_old / t_new:>6.1f} {_diff(metrics, ref_metrics):>12}"
             print(row, flush=True)
     print(f"first call (numba kernels from the on-disk cache, or compiled if none): {first_call:.2f} s, not in the medians")
     print("trigger: palm-centre path and its metrics; all: palm-centre and pressure paths (steps/assemblies of each).")
     print("ms: median wall time; cpu ms: median CPU time of this process; ratio: of the wall-time medians.")
-    print("max rel diff: largest relative difference of the metrics (but the energy barrier) against the baseline.")
+    print("max rel diff: largest relative difference of the metrics (but the energy barrier) against the baseline,"
+          " and any metric only one of them finds.")
 
 
 if __name__ == "__main__":
