@@ -4,7 +4,8 @@ reference level on the default template and three hard geometries.
 Errors: opening_rel_error = |F_open − F_open,ref| / F_open,ref; trigger_rel_error =
 |F_min − F_min,ref| / F_open,ref, i.e. the trough's error relative to the opening force, so it stays
 defined where a level or the reference is monostable (F_min > 0, no trigger force);
-pressure_rel_error = |p_open − p_open,ref| / p_open,ref; finger_rel_error the same of the rim's
+pressure_rel_error = |p_open − p_open,ref| / p_open,ref; closing_rel_error = |p_close −
+p_close,ref| / p_open,ref (like the trough's); finger_rel_error the same of the rim's
 rotation at the open state (the fingers' swing). Times: median wall time of `repeat` runs of
 both paths (palm centre and pressure) in this process.
 The worst error of each level at its finest resolution, over the hard geometries and the held-out
@@ -63,9 +64,9 @@ def _errors(m: dict, ref: dict) -> tuple[float | None, float | None]:
     return abs(fo - fr) / fr, trig
 
 
-def _relative_error(m: dict, ref: dict, key: str) -> float | None:
-    v, vr = m.get(key), ref.get(key)
-    return None if v is None or vr is None else abs(v - vr) / abs(vr)
+def _relative_error(m: dict, ref: dict, key: str, scale_key: str | None = None) -> float | None:
+    v, vr, scale = m.get(key), ref.get(key), ref.get(scale_key or key)
+    return None if v is None or vr is None else abs(v - vr) / abs(scale)
 
 
 def bench(base: GripperSpec, repeat: int = 3, progress=print, held_out: dict[str, GripperSpec] | None = None) -> dict:
@@ -82,7 +83,7 @@ def bench(base: GripperSpec, repeat: int = 3, progress=print, held_out: dict[str
             continue
         reference[name] = {k: ref[k] for k in ("opening_force_N", "F_min_N", "trigger_force_N", "bistable",
                                                "bistability_margin", "opening_pressure_kPa",
-                                               "finger_opening_deg")} | {
+                                               "closing_pressure_kPa", "finger_opening_deg")} | {
             "status": "ok", "held_out": name in held_out, "model": ref["model"]}
         for level, resolutions in BENCH_RESOLUTIONS.items():
             for n in resolutions:
@@ -98,6 +99,8 @@ def bench(base: GripperSpec, repeat: int = 3, progress=print, held_out: dict[str
                              "wall_time_s": statistics.median(r.wall_time_s for r in runs),
                              "opening_rel_error": eo, "trigger_rel_error": et,
                              "pressure_rel_error": _relative_error(m, reference[name], "opening_pressure_kPa"),
+                             "closing_rel_error": _relative_error(m, reference[name], "closing_pressure_kPa",
+                                                                  "opening_pressure_kPa"),
                              "finger_rel_error": _relative_error(m, reference[name], "finger_opening_deg"),
                              "opening_force_N": m["opening_force_N"], "F_min_N": m["F_min_N"]})
     return {"reference": reference, "rows": rows, "level_errors": level_form_errors(rows, reference)}
@@ -111,7 +114,7 @@ def _trough(run) -> float | None:
 
 def level_form_errors(rows: list[dict], reference: dict | None = None) -> dict:
     """Each level's worst error over the geometries at its finest benched resolution: `rel_error`
-    of the forces and the opening pressure (what `analyze_palm`'s tolerance is about), and
+    of the forces and the pressures (what `analyze_palm`'s tolerance is about), and
     `finger_rel_error` of the finger opening. A geometry it or the reference could not answer is
     named in `source` (its error there is unknown, not small)."""
     unmeasured = sorted(k for k, v in (reference or {}).items() if v.get("status") != "ok")
@@ -119,11 +122,11 @@ def level_form_errors(rows: list[dict], reference: dict | None = None) -> dict:
     for level, resolutions in BENCH_RESOLUTIONS.items():
         finest = [r for r in rows if r["level"] == level and r["resolution"] == resolutions[-1]]
         ok = [r for r in finest if r["status"] == "ok"]
-        errs = [e for r in ok for e in (r["opening_rel_error"], r["trigger_rel_error"], r.get("pressure_rel_error"))
-                if e is not None]
+        errs = [e for r in ok for e in (r["opening_rel_error"], r["trigger_rel_error"], r.get("pressure_rel_error"),
+                                        r.get("closing_rel_error")) if e is not None]
         finger = [r["finger_rel_error"] for r in ok if r.get("finger_rel_error") is not None]
         failed = sorted(r["case"] for r in finest if r["status"] != "ok")
-        source = (f"gsgcad bench: worst error of opening force, trough and opening pressure (finger opening: "
+        source = (f"gsgcad bench: worst error of opening force, trough, opening and closing pressure (finger opening: "
                   f"its own) against the reference level at {resolutions[-1]} elements on "
                   f"{', '.join(sorted(r['case'] for r in ok)) or 'no geometry'}")
         if failed:
@@ -139,6 +142,10 @@ def _deg(x: float | None) -> str:
     return "—" if x is None else f"{x:.1f} deg"
 
 
+def _kpa(x: float | None) -> str:
+    return "—" if x is None else f"{x:.4g} kPa"
+
+
 def write_level_errors(errors: dict) -> None:
     """Store measured model-form errors where `analyze_palm` reads them (a developer's step)."""
     path = resources.files("gsgcad.analysis").joinpath("level_errors.json")
@@ -146,8 +153,8 @@ def write_level_errors(errors: dict) -> None:
 
 
 def bench_table(result: dict) -> str:
-    lines = [f"{'case':<14}{'level':<7}{'n':>4}{'time s':>9}{'opening err':>13}{'trough err':>12}{'pressure err':>14}{'finger err':>12}",
-             "-" * 85]
+    lines = [f"{'case':<14}{'level':<7}{'n':>4}{'time s':>9}{'opening err':>13}{'trough err':>12}{'pressure err':>14}{'closing err':>13}{'finger err':>12}",
+             "-" * 98]
     fmt = lambda x: "—" if x is None else f"{x:.3f}"  # noqa: E731
     for r in result["rows"]:
         if r["status"] != "ok":
@@ -155,7 +162,8 @@ def bench_table(result: dict) -> str:
             continue
         lines.append(f"{r['case']:<14}{r['level']:<7}{r['resolution']:>4}{r['wall_time_s']:>9.3f}"
                      f"{fmt(r['opening_rel_error']):>13}{fmt(r['trigger_rel_error']):>12}"
-                     f"{fmt(r.get('pressure_rel_error')):>14}{fmt(r.get('finger_rel_error')):>12}")
+                     f"{fmt(r.get('pressure_rel_error')):>14}{fmt(r.get('closing_rel_error')):>13}"
+                     f"{fmt(r.get('finger_rel_error')):>12}")
     lines.append(f"reference (felupe, axisymmetric Yeoh, {REFERENCE_INDENTER_MM:g} mm indenter, "
                  f"{REFERENCE_RESOLUTION} elements through the wall):")
     for name, ref in result["reference"].items():
@@ -164,7 +172,8 @@ def bench_table(result: dict) -> str:
             continue
         held = " (held out)" if ref.get("held_out") else ""
         lines.append(f"  {name + held:<25} F_open {ref['opening_force_N']:.4g} N, F_min {ref['F_min_N']:.4g} N, "
-                     f"bistable {ref['bistable']}, opening pressure {ref['opening_pressure_kPa']:.4g} kPa, "
+                     f"bistable {ref['bistable']}, opening / closing pressure {ref['opening_pressure_kPa']:.4g} / "
+                     f"{_kpa(ref.get('closing_pressure_kPa'))}, "
                      f"finger opening {_deg(ref.get('finger_opening_deg'))}, "
                      f"{ref['model']['wall_time_s']:.1f} s, est. error {ref['model']['estimated_rel_error']:.2g}")
     for level, e in result["level_errors"].items():

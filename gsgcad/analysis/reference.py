@@ -10,8 +10,8 @@ as for the other levels) with the paths and the model's accuracy. Lengths mm, fo
 kPa, energies mJ. The displacement d is the mid-surface apex's, positive downwards; F > 0 pushes the
 palm centre down (towards open), F < 0 holds it back (the object pushing up). The finger opening is
 the rim's rotation at the open state, read as the turn of the line across the rim block's bottom
-(the shell level's rim rotation). The closing pressure is not computed (the pressure path stops
-past the opening pressure).
+(the shell level's rim rotation). The closing pressure is the pressure path's minimum past the
+opening pressure, where the path (traced on through the snap, folding back in d) turns up again.
 
 Accuracy: each path is also run at half the resolution (and a quarter, when that is whole). With
 three resolutions the convergence order of each metric is measured; with two, p = 1 is assumed
@@ -45,9 +45,9 @@ from gsgcad.spec import GripperSpec
 
 STEPS = 60            # largest path step = max_displacement / STEPS
 NEAR_ZERO = 0.03      # switch spheres when F falls below this fraction of F_open
-ERROR_METRICS = ("opening_force_N", "F_min_N", "opening_pressure_kPa", "finger_opening_deg")
+ERROR_METRICS = ("opening_force_N", "F_min_N", "opening_pressure_kPa", "closing_pressure_kPa", "finger_opening_deg")
 PRESSURE_CHANGE = 0.1  # largest pressure change per step, of the largest pressure so far
-PAST_PEAK = 0.9       # the pressure path stops once p has fallen to this fraction of its maximum
+RISE = 0.1            # a monostable pressure path stops once p has risen this much of its drop past its minimum
 RICHARDSON_ORDER = 1  # assumed with two resolutions: measured 0.65 (F_min) to 3.6 (F_open)
 ORDER_MIN, ORDER_MAX = 0.5, 4.0  # a measured order is clipped to these
 
@@ -176,10 +176,9 @@ def _open_rotation(F: np.ndarray, rot: np.ndarray) -> float | None:
 
 def pressure_path(model: PalmModel, max_displacement: float) -> dict:
     """Chamber pressure (kPa) against apex d (mm) by arc-length continuation (started with the apex
-    displacement prescribed), until the pressure has fallen to PAST_PEAK of its first maximum (the
-    opening pressure is all this path reports; past the snap, the quasi-static path folds back on
-    itself in d, which arc-length follows but no metric here needs) or the apex has travelled
-    `max_displacement`."""
+    displacement prescribed), past the opening pressure and the snap to the closing pressure: until
+    the pressure, past its minimum, is back at zero (the open state of a bistable palm) or has risen
+    RISE of its drop (a monostable one), or the apex has travelled `max_displacement`."""
     apex = model.dof([model.palm.apex], AXIAL)
     items = [model.solid, model.pressure]
     load = PressureLoad(model.pressure)
@@ -191,11 +190,31 @@ def pressure_path(model: PalmModel, max_displacement: float) -> dict:
 
     def done(path: Path) -> bool:
         p = path.column("p")
-        return path.column("d")[-1] >= max_displacement or p[-1] < PAST_PEAK * p.max()
+        if path.column("d")[-1] >= max_displacement:
+            return True
+        top = int(np.argmax(p))
+        low = top + int(np.argmin(p[top:]))
+        if low == len(p) - 1:
+            return False
+        return p[-1] >= 0 if p[low] < 0 else p[-1] > p[low] + RISE * (p[top] - p[low])
 
     path = follow_arclength(items, model.field, start, load, model.free(), max_displacement / STEPS,
                             record, done, "pressure path", max_change=PRESSURE_CHANGE)
     return {"d_mm": path.column("d"), "p_kPa": 1000 * path.column("p"), "elements": model.palm.mesh.ncells}
+
+
+def _closing_pressure(p: np.ndarray) -> float | None:
+    """The pressure path's minimum past its first maximum (kPa), refined by a parabola over the
+    samples (in their order: past the snap the path folds back in d, so d is no abscissa), when it
+    is negative and the path comes back up to zero (a vacuum must snap the open palm back); None for
+    a palm that does not stay open."""
+    top = int(np.argmax(p))
+    low = top + int(np.argmin(p[top:]))
+    if p[low] >= 0 or low in (top, len(p) - 1) or p[-1] < 0:
+        return None
+    a, b, c = p[low - 1: low + 2]
+    curv = a - 2 * b + c
+    return float(b - (c - a) ** 2 / (8 * curv)) if curv > 0 else float(b)
 
 
 def _run(spec, law, resolution, radius, max_displacement, rim) -> dict:
@@ -217,6 +236,7 @@ def _run(spec, law, resolution, radius, max_displacement, rim) -> dict:
     low = [c for c in answer["limit_points"] if c["kind"] == "min"]
     m["F_min_N"] = low[0]["load_factor"] if low else None
     m["opening_pressure_kPa"] = pressure_metrics(answer_p)["opening_pressure_kPa"]
+    m["closing_pressure_kPa"] = _closing_pressure(pres["p_kPa"])
     m["finger_opening_deg"] = _open_rotation(centre["F_N"], centre["rim_rot"])
     return {"metrics": m, "centre": centre, "pressure": pres, "wall_time_s": time.perf_counter() - t0}
 
@@ -272,6 +292,8 @@ def reference_palm(spec: GripperSpec, *, indenter_radius: float | None = None, r
     # F_min's error is relative to F_open: near the monostable border F_min itself is near zero
     scales = {"opening_force_N": abs(f_open), "F_min_N": abs(f_open),
               "opening_pressure_kPa": abs(mf["opening_pressure_kPa"]),
+              # the closing pressure's error is relative to the opening one's, as F_min's to F_open
+              "closing_pressure_kPa": abs(mf["opening_pressure_kPa"]),
               "finger_opening_deg": abs(mf["finger_opening_deg"] or 0.0)}  # None: monostable, no estimate
     estimates = {k: _richardson([run["metrics"][k] for run in runs], scales[k]) for k in ERROR_METRICS}
     errors = {k: e for k, (e, _) in estimates.items()}

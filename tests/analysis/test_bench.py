@@ -22,15 +22,19 @@ def _row(case, level, n, eo=None, et=None, status="ok", ep=None):
 
 
 def test_pressure_error_enters_the_model_form_error_and_the_finger_error_its_own():
-    p = "opening_pressure_kPa"
+    p, c = "opening_pressure_kPa", "closing_pressure_kPa"
     assert _relative_error({p: 2.2}, {p: 2.0}, p) == pytest.approx(0.1)
     assert _relative_error({p: None}, {p: 2.0}, p) is None
+    # the closing pressure's error is relative to the opening pressure: it stays defined near zero
+    assert _relative_error({c: -0.02}, {p: 2.0, c: 0.0}, c, p) == pytest.approx(0.01)
     fine = BENCH_RESOLUTIONS["shell"][-1]
     rows = [_row("a", "shell", fine, 0.02, 0.01, ep=0.3), _row("b", "shell", fine, 0.05, 0.04)]
     assert level_form_errors(rows)["shell"]["rel_error"] == pytest.approx(0.3)
+    rows[0]["closing_rel_error"] = 0.35
+    assert level_form_errors(rows)["shell"]["rel_error"] == pytest.approx(0.35)
     rows[1]["finger_rel_error"] = 0.4
     out = level_form_errors(rows)["shell"]
-    assert out["rel_error"] == pytest.approx(0.3) and out["finger_rel_error"] == pytest.approx(0.4)
+    assert out["rel_error"] == pytest.approx(0.35) and out["finger_rel_error"] == pytest.approx(0.4)
 
 
 def test_model_form_error_is_the_worst_at_the_finest_resolution_and_names_failures():

@@ -13,7 +13,8 @@ def _fake_run(order: float, failing: int | None = None):
             raise AnalysisError("palm-centre path (pushing): the path turns too sharply")
         h = 1.0 / resolution
         m = {"opening_force_N": 1.0 + 0.4 * h**order, "F_min_N": -0.2 + 0.1 * h**order,
-             "opening_pressure_kPa": 2.0 + 0.8 * h**order, "finger_opening_deg": 45.0 + 5.0 * h**order}
+             "opening_pressure_kPa": 2.0 + 0.8 * h**order, "finger_opening_deg": 45.0 + 5.0 * h**order,
+             "closing_pressure_kPa": -0.3 + 0.1 * h**order}
         path = {"d_mm": [0.0, 1.0], "F_N": [0.0, 1.0], "stroke_mm": [0.0, 1.0], "elements": 10 * resolution}
         return {"metrics": m, "centre": path, "pressure": {"d_mm": [0.0], "p_kPa": [0.0]}, "wall_time_s": 0.1}
     return run
@@ -40,3 +41,16 @@ def test_a_failing_half_resolution_is_no_answer(monkeypatch, templates):
     monkeypatch.setattr(reference, "_run", _fake_run(2.0, failing=2))
     with pytest.raises(AnalysisError, match="turns too sharply"):
         reference.reference_palm(templates["gsg_paper"], resolution=4)
+
+
+def test_closing_pressure_is_the_refined_minimum_past_the_opening_pressure():
+    # a path rising to 2 kPa, falling through a parabolic trough of -0.5 kPa between samples, and
+    # back through zero; one that stays below zero, or never dips below it, has no closing pressure
+    import numpy as np
+
+    s = np.arange(-3, 4) + 0.3
+    trough = -0.5 + 0.2 * s**2
+    p = np.concatenate([[0.0, 1.0, 2.0, 1.0], trough])
+    assert reference._closing_pressure(p) == pytest.approx(-0.5, abs=1e-12)
+    assert reference._closing_pressure(p[:-2]) is None
+    assert reference._closing_pressure(np.concatenate([[0.0, 2.0, 1.0], trough + 0.6])) is None

@@ -62,11 +62,15 @@ def test_paper_template_reference_metrics(paper, templates):
     # the default template is bistable with margin at this level too, by more than its own error
     # (the margin is -F_min / F_open, and F_min's error is relative to F_open)
     assert m["bistable"] and m["bistability_margin"] - m["model"]["rel_error_by_metric"]["F_min_N"] >= 0.1
-    # the fingers' swing, the rim's turn at the open state: the shell level (an independent model
-    # of the same palm) finds it within a few percent
-    shell = run_level(templates["gsg_paper"], "shell", 32, pressure=False).metrics["finger_opening_deg"]
+    # the fingers' swing (the rim's turn at the open state) and the closing pressure: the shell level,
+    # an independent model of the same palm, finds them within a few percent
+    err = m["model"]["rel_error_by_metric"]
+    shell = run_level(templates["gsg_paper"], "shell", 32).metrics
     assert 20 < m["finger_opening_deg"] < 90
-    assert shell == pytest.approx(m["finger_opening_deg"], rel=0.03 + m["model"]["rel_error_by_metric"]["finger_opening_deg"])
+    assert shell["finger_opening_deg"] == pytest.approx(m["finger_opening_deg"], rel=0.03 + err["finger_opening_deg"])
+    assert m["closing_pressure_kPa"] < 0
+    assert shell["closing_pressure_kPa"] == pytest.approx(
+        m["closing_pressure_kPa"], abs=(0.03 + err["closing_pressure_kPa"]) * m["opening_pressure_kPa"])
 
 
 @pytest.mark.slow
