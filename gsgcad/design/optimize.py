@@ -110,9 +110,10 @@ def _objects(run: Run, spec: GripperSpec, r: LevelRun, e_factor: float) -> dict[
     return out
 
 
-def _analysed(spec: GripperSpec, tol: float, pressure: bool) -> tuple[LevelRun, dict]:
+def _analysed(spec: GripperSpec, tol: float, pressure: bool, energy: bool = False) -> tuple[LevelRun, dict]:
     """The arch level's palm-centre path refined until its discretisation error (Richardson, as
-    `analysis.palm`) is half of `tol`, or at its finest resolution, and the model record
+    `analysis.palm`, over the forces and, with `energy`, the energy barrier too: a run that bounds
+    it is verified to its accuracy) is half of `tol`, or at its finest resolution, and the model record
     (DESIGN.md §5). The ladder is the verification's own, not `analyze_palm`'s: that one stops a
     level whose model-form error exceeds the tolerance as soon as refining buys no accuracy against
     the reference (a user's question), while the verification's question is whether the arch model
@@ -123,11 +124,12 @@ def _analysed(spec: GripperSpec, tol: float, pressure: bool) -> tuple[LevelRun, 
     whole verification with it although the opening pressure was read before. If the half-resolution
     trace fails, the double one (up to 128 elements) is the comparison instead."""
     form = level_errors()["arch"]
+    keys = FORCE_KEYS + (("energy_barrier_mJ",) if energy else ())
     ladder, disc = [], math.inf
     for n in RESOLUTIONS["arch"]:
         ladder.append(run_level(spec, "arch", n, pressure=False))
         if len(ladder) > 1:
-            disc = richardson(ladder[-2].metrics, ladder[-1].metrics, FORCE_KEYS)
+            disc = richardson(ladder[-2].metrics, ladder[-1].metrics, keys)
             if disc <= VERIFY_FRACTION * tol:
                 break
     prev, r = ladder[-2], ladder[-1]
@@ -167,12 +169,13 @@ def verify(run: Run, spec: GripperSpec, values: dict[str, float]) -> Verified:
     linear-elastic model), and the analysis's grasp of every object a target names."""
     tol = run.model.solver.verify_tolerance
     pressure = "pressure" in needed(run)
+    energy = "barrier" in needed(run).get("point", set())
     runs, models, worst, err, per_corner = [], [], {}, 0.0, []
     e_rel = run.model.robust.get("E_rel", 0.0)
     nominal = None
     for off in [{}] + [c for c in corners(run) if c]:
         s = spec if not off else apply(spec, {p: values[p] + d for p, d in off.items()}, "robust corner")
-        r, model = _analysed(s, tol, pressure)
+        r, model = _analysed(s, tol, pressure, energy)
         runs.append(r)
         models.append(model)
         err = max(err, model["discretisation_rel_error"] or 0.0)

@@ -37,9 +37,6 @@ OBJECT_METRICS = ("holding_force_N", "safety_factor", "grasp_mode")
 NOT_TARGETS = {
     "bistable": "a yes/no verdict, not a number to bound: bistability_margin {min: > 0} asks for a bistable design",
     "grasp_mode": "a category (pinch, envelop, cage), not a number to bound",
-    "energy_barrier_mJ": ("an area under the palm-centre path (from the unstable equilibrium to the open state), "
-                          "which the local solve's critical points do not give; bound trigger_force_N and "
-                          "bistability_margin instead (the barrier vanishes with them)"),
 }
 # thickness fields that the manufacturability limit `min_wall` applies to
 WALLS = ("palm.wall_thickness", "palm.rim_thickness", "joint.thickness", "fingers.root_thickness",

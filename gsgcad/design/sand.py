@@ -39,6 +39,7 @@ import numpy as np
 from gsgcad.analysis.grasp import G
 from gsgcad.analysis.palm_drive import drive_terms
 from gsgcad.design.arch_casadi import PALM_FIELDS, ArchLayout, palm_vector, residual
+from gsgcad.design.barrier import BRANCH, UNSTABLE, energy, is_lobe, node_travels, pieces
 from gsgcad.design.grasp_model import ELASTIC, HOLD_METRICS, holding, n_params, split
 from gsgcad.design.run import WALLS, Run, spec_value
 from gsgcad.design.warm import Guess, opening_role
@@ -53,6 +54,8 @@ METRIC_ROLES = {
     "opening_force_N": ("point", ("opening",)),
     "trigger_force_N": ("point", ("trigger", "open")),
     "bistability_margin": ("point", ("opening", "trigger", "open")),
+    # quadrature over the followed path's negative lobe (`barrier`): its unstable state and nodes
+    "energy_barrier_mJ": ("point", ("trigger", "open", "barrier")),
     "open_stroke_mm": ("point", ("open",)),
     "finger_opening_deg": ("point", ("open",)),
     "opening_pressure_kPa": ("pressure", ("opening",)),
@@ -61,7 +64,8 @@ METRIC_ROLES = {
     "holding_force_N": ("point", ("opening", "open", "linear")),
     "safety_factor": ("point", ("opening", "open", "linear")),
 }
-FORCE_LIKE = {"opening_force_N", "trigger_force_N", "opening_pressure_kPa", "closing_pressure_kPa"}
+FORCE_LIKE = {"opening_force_N", "trigger_force_N", "opening_pressure_kPa", "closing_pressure_kPa",
+              "energy_barrier_mJ"}
 # a holding force's elastic part scales with the modulus and its vacuum part does not: the solve
 # spreads that part only (`ELASTIC` keys), the GP start conservatively the whole
 PENALTY = 100.0   # weight of a normalised target violation against the normalised objective
@@ -170,6 +174,8 @@ class Sand:
         for r in self.paths[path]:
             if r == "opening":
                 keys |= {"open_limit", "open_bif"} & set(gs)
+            elif r == "barrier":
+                keys |= {k for k in gs if is_lobe(k)}
             elif r in gs:
                 keys.add(r)
             else:
@@ -196,7 +202,7 @@ class Sand:
         bias = {(n, ci): ca.SX.sym(f"bias_{n}_{ci}") for n in self.run.targets for ci in range(len(self.corners))}
         open_bias = ca.SX.sym("bias_opening")  # rad: the verified finger opening minus the solve's
         w0 = {pk: ca.SX.sym(f"w0_{pk[0]}_{pk[1]}", (lay.S if sym else lay.T).shape[1])
-              for pk, sym in self.symmetric.items()}
+              for pk, sym in self.symmetric.items() if not is_lobe(pk[1])}
         # each corner's frozen closure of each grasped object (grasp_model.GraspLin.params)
         closure = {(ci, o): ca.SX.sym(f"grasp_{ci}_{o}", n_params(nv)) for ci in range(len(self.corners))
                    for o in self.objects}
@@ -208,7 +214,6 @@ class Sand:
         size = nv
         metrics_by_corner = []
         S, T = ca.DM(lay.S), ca.DM(lay.T)
-        ctrl_row = ca.DM(lay.S[lay.control:lay.control + 1, :])
 
         def eq(expr):
             g.append(expr)
@@ -221,9 +226,10 @@ class Sand:
             for path in sorted(self.paths):
                 fref = self.fref[path]
                 for key in self.keys[path]:
-                    v = ca.SX.sym(f"v_{ci}_{path}_{key}", lay.S.shape[1])
-                    u = S @ v
-                    lam = 0.0 if key in STATES else ca.SX.sym(f"lam_{ci}_{path}_{key}")
+                    basis = ca.DM(self._basis(path, key))
+                    v = ca.SX.sym(f"v_{ci}_{path}_{key}", basis.shape[1])
+                    u = basis @ v
+                    lam = 0.0 if key in STATES or key == UNSTABLE else ca.SX.sym(f"lam_{ci}_{path}_{key}")
                     if key == "linear":
                         # K(0) u + F e_apex = 0: the linear response to the path's opening load F
                         # (so u is of the size of the other states, mm)
@@ -231,10 +237,14 @@ class Sand:
                         apex[lay.control] = fref
                         eq(S.T @ (self._tangent_times(P, ca.DM.zeros(lay.n), 0.0, path, u) + ca.DM(apex)) / fref)
                     else:
-                        eq(S.T @ residual(lay, P, u, lam, path) / fref)
+                        eq(basis.T @ residual(lay, P, u, lam, path) / fref)
                     state_of[(path, key)] = u
                     block = [v]
-                    if key not in STATES:
+                    if is_lobe(key):
+                        if key != UNSTABLE:  # a node: its load is free, its travel prescribed (below)
+                            block.append(lam)
+                            lam_of[(path, key)] = lam
+                    elif key not in STATES:
                         B = S if self.symmetric[(path, key)] else T
                         w = ca.SX.sym(f"w_{ci}_{path}_{key}", B.shape[1])
                         # K(u) B w / fref, with u in mm: the mode equations in force units per mm
@@ -246,10 +256,18 @@ class Sand:
                     self.layout_z.append((ci, path, key, size, n_block))
                     size += n_block
                     blocks += block
-                    travel[(path, key)] = -(ctrl_row @ v)
+                    travel[(path, key)] = -u[lay.control]
             # the order in which the path meets its points stays that of the warm start
             for path in self.paths:
                 order = []
+                if UNSTABLE in self.keys[path]:
+                    # the lobe's nodes at their Gauss points between the unstable, trigger and open states
+                    ps = pieces(self.keys[path])
+                    ends = (travel[(path, UNSTABLE)], travel[(path, "trigger")], travel[(path, "open")])
+                    for prefix, ks in ps.items():
+                        for k, d in zip(ks, node_travels(prefix, BRANCH in ps, *ends)):
+                            eq(travel[(path, k)] - d)
+                    order.append((ends[1] if BRANCH in ps else ends[2]) - ends[0])
                 if path in sel:
                     order.append((2 * sel[path] - 1) * (travel[(path, "open_bif")] - travel[(path, "open_limit")]))
                 if {"trigger", "open"} <= set(self.keys[path]):
@@ -370,6 +388,10 @@ class Sand:
                 if (path, "open") in travel:
                     out["open_stroke_mm"] = travel[(path, "open")]
                     out["finger_opening_deg"] = ca.fabs(state_of[(path, "open")][self.lay.rim_rotations[0]]) * 180 / math.pi
+                if (path, UNSTABLE) in travel:
+                    out["energy_barrier_mJ"] = energy(
+                        travel[(path, UNSTABLE)], travel[(path, "trigger")], travel[(path, "open")],
+                        {p: [lam_of[(path, k)] for k in ks] for p, ks in pieces(self.keys[path]).items()})
             elif opening is not None:
                 out["opening_pressure_kPa"] = opening
                 if (path, "trigger") in lam_of:
@@ -444,6 +466,13 @@ class Sand:
         return total
 
     # --- helpers ------------------------------------------------------------------------------
+    def _basis(self, path: str, key: str) -> np.ndarray:
+        """The basis of a block's state: S on the symmetric path, the identity (every free dof) for a
+        lobe state on a symmetry-breaking branch."""
+        if is_lobe(key) and not self.symmetric[(path, key)]:
+            return np.eye(self.lay.n)
+        return self.lay.S
+
     def _bias_keys(self) -> list[tuple[str, int]]:
         return [(n, ci) for n in self.run.targets for ci in range(len(self.corners))]
 
@@ -465,11 +494,13 @@ class Sand:
             gu = guesses[path][key]
             if own is not None and key in own.get(path, {}) and own[path][key].symmetric_mode == gu.symmetric_mode:
                 gu = own[path][key]
-            v = self.lay.S.T @ gu.u
+            v = self._basis(path, key).T @ gu.u
             if key == "linear":
                 v = v * self.fref[path]  # the block solves for the response to the opening load
             parts = [v]
-            if key not in STATES:
+            if is_lobe(key):
+                parts += [[gu.lam]] if key != UNSTABLE else []
+            elif key not in STATES:
                 B = self.lay.S if self.symmetric[(path, key)] else self.lay.T
                 w = B.T @ gu.mode
                 if ci == 0:
@@ -514,8 +545,12 @@ class Sand:
             viol[name] = max(viol.get(name, 0.0), float(v))
         states = {}
         for ci, path, key, start, n in self.layout_z:
-            v = z[start:start + self.lay.S.shape[1]]
-            u = self.lay.S @ v
+            basis = self._basis(path, key)
+            u = basis @ z[start:start + basis.shape[1]]
+            if is_lobe(key):
+                lam = 0.0 if key == UNSTABLE else float(z[start + basis.shape[1]])
+                states[(ci, path, key)] = Guess(lam, u, None, self.symmetric[(path, key)], 0.0)
+                continue
             if key in STATES:
                 scale = 1.0 / self.fref[path] if key == "linear" else 1.0
                 states[(ci, path, key)] = Guess(1.0 if key == "linear" else 0.0, u * scale, None, None, 0.0)

@@ -30,6 +30,7 @@ import numpy as np
 from gsgcad.analysis.palm_arch import TRAVEL, arch_case
 from gsgcad.analysis.palm_drive import drive_of
 from gsgcad.design.arch_casadi import ArchLayout, linear_state, palm_vector
+from gsgcad.design.barrier import UNSTABLE, energy, lobe_states, pieces
 from gsgcad.design.grasp_model import ELASTIC, HOLD_METRICS, GraspLin, linearise
 from gsgcad.design.grasp_model import value as grasp_value
 from gsgcad.errors import AnalysisError
@@ -41,6 +42,7 @@ from gsgcad.spec import GripperSpec
 # the pressure path's opening lies at small travel; tracing it further (its perfect primary path is
 # a closed loop of snap-backs) buys nothing for the warm start
 PRESSURE_TRAVEL = 0.5
+REJOIN = 1e-6  # relative travel within which a followed path's switch is the primary path's trigger point
 
 
 @dataclass(frozen=True)
@@ -59,12 +61,12 @@ class Guess:
         return -float(self.u[control])
 
 
-def _primary(spec: GripperSpec, elements: int, load: str, travel: float):
+def _traced(spec: GripperSpec, elements: int, load: str, travel: float, switch: bool = False):
+    """The arch's trace (`continuation.TraceResult`); its followed path only with `switch`."""
     case = arch_case(spec, elements, load)
     case["control"]["max_abs"] = travel * case["control"]["max_abs"] / TRAVEL
     fc = parse_case(case)
-    res = trace(FrameModel(fc).problem(), max_abs=fc.max_abs, switch=False)
-    return res.primary
+    return trace(FrameModel(fc).problem(), max_abs=fc.max_abs, switch=switch)
 
 
 def _guess(c) -> Guess:
@@ -105,11 +107,15 @@ def _openings(crit, out: dict[str, Guess]):
     return min((c for c in (lim, bif) if c is not None), key=lambda c: c.s, default=None)
 
 
-def point_guesses(spec: GripperSpec, elements: int, lay: ArchLayout | None = None) -> dict[str, Guess]:
+def point_guesses(spec: GripperSpec, elements: int, lay: ArchLayout | None = None,
+                  lobe: bool = False) -> dict[str, Guess]:
     """Critical points of the palm-centre path: `open_limit`, `open_bif` (either may be missing),
     `trigger` and `open` (the open stable state), or AnalysisError if the design is not bistable;
-    given the casadi layout, also `linear` (the state under 1 N at the apex, linear response)."""
-    path = _primary(spec, elements, "point", TRAVEL)
+    given the casadi layout, also `linear` (the state under 1 N at the apex, linear response) and,
+    with `lobe`, the energy barrier's states on the followed path (`barrier.lobe_states`; each
+    Guess's `symmetric_mode` there says whether the state itself is mirror-symmetric)."""
+    res = _traced(spec, elements, "point", TRAVEL, switch=lobe)
+    path = res.primary
     out: dict[str, Guess] = {}
     crit = list(path.critical)
     first = _openings(crit, out)
@@ -118,14 +124,31 @@ def point_guesses(spec: GripperSpec, elements: int, lay: ArchLayout | None = Non
     _snap_back(path, crit, first, out, "palm-centre")
     if lay is not None:
         out["linear"] = Guess(1.0, linear_state(lay, palm_vector(spec)), None, None, 0.0)
+    if lobe:
+        out |= _lobe(res.followed, out, lay, spec)
     return out
+
+
+def _lobe(followed, point: dict[str, Guess], lay: ArchLayout, spec: GripperSpec) -> dict[str, Guess]:
+    """The energy barrier's warm start (`barrier.lobe_states`) from the followed path: the trigger
+    point counts as where a lobe on the branch rejoins the symmetric path if the followed path
+    switched there."""
+    control = lay.control
+    trigger = None
+    if "trigger" in point:
+        d_tr = point["trigger"].travel(control)
+        back = any(c.switched and abs(-c.control - d_tr) <= REJOIN * max(d_tr, 1.0) for c in followed.critical)
+        trigger = (d_tr, back)
+    opening = point[opening_role(point)]
+    states = lobe_states(followed, point["open"].travel(control), trigger, lay, palm_vector(spec), abs(opening.lam))
+    return {k: Guess(lam, u, None, sym, opening.s) for k, (lam, u, sym) in states.items()}
 
 
 def pressure_guesses(spec: GripperSpec, elements: int, closing: bool = False) -> dict[str, Guess]:
     """The pressure path's opening candidates `open_limit`, `open_bif` (kPa); with `closing`, the
     path traced on to the open state, and its `trigger` (the closing pressure's point, the vacuum
     that snaps the open palm back) and `open` (AnalysisError if it has no open state)."""
-    path = _primary(spec, elements, "pressure", TRAVEL if closing else PRESSURE_TRAVEL)
+    path = _traced(spec, elements, "pressure", TRAVEL if closing else PRESSURE_TRAVEL).primary
     crit = list(path.critical)
     out: dict[str, Guess] = {}
     first = _openings(crit, out)
@@ -170,8 +193,9 @@ def warm_start(spec: GripperSpec, lay: ArchLayout, paths: dict[str, set[str]], o
     grasp of each scene object in `objects` under "grasp". AnalysisError if a point is missing."""
     out: dict = {}
     if "point" in paths:
-        out["point"] = point_guesses(spec, lay.elements, lay if "linear" in paths["point"] else None)
-        missing = paths["point"] - {"opening"} - set(out["point"])
+        out["point"] = point_guesses(spec, lay.elements, lay if {"linear", "barrier"} & paths["point"] else None,
+                                     lobe="barrier" in paths["point"])
+        missing = paths["point"] - {"opening", "barrier"} - set(out["point"])
         if missing:
             raise AnalysisError(f"the palm-centre path has no {sorted(missing)[0]} point")
     if "pressure" in paths:
@@ -199,6 +223,10 @@ def guess_metrics(guesses: dict, lay: ArchLayout) -> dict[str, float]:
         if "open" in point:
             out["open_stroke_mm"] = point["open"].travel(control)
             out["finger_opening_deg"] = math.degrees(rim_rotation(point, lay))
+        if UNSTABLE in point:
+            d_tr = point["trigger"].travel(control) if "trigger" in point else None
+            out["energy_barrier_mJ"] = energy(point[UNSTABLE].travel(control), d_tr, out["open_stroke_mm"],
+                                              {p: [point[k].lam for k in ks] for p, ks in pieces(point).items()})
     if press:
         out["opening_pressure_kPa"] = press[opening_role(press)].lam
         if "trigger" in press:

@@ -1,0 +1,151 @@
+"""The energy barrier (DESIGN.md §2) as quadrature over equilibrium states the local solve holds.
+
+`analysis.metrics` reads it off the followed palm-centre path: the area of the negative lobe of
+F(d), from the unstable equilibrium (the zero crossing after the opening) to the open stable
+state, E = −∫ F dd (N·mm = mJ). A real palm follows the path that `mechanics.continuation`
+follows: on the templates it leaves the symmetric path at the opening bifurcation and comes back
+at the trigger bifurcation, so most of the lobe lies on the antisymmetric branch. The lobe is
+therefore split where the followed path rejoins the symmetric one:
+
+    E = −(d_tr − d₀) Σ aₖ F(d₀ + ξₖ (d_tr − d₀)) − (d_open − d_tr) Σ bₖ F(d_tr + ηₖ (d_open − d_tr))
+
+with Gauss–Legendre nodes ξ, η and weights a, b on [0, 1]: d₀ the unstable equilibrium's travel
+(on the branch), d_tr the trigger point's (the rejoining bifurcation), d_open the open state's.
+When the followed path stays on the symmetric path over the whole lobe (no switch inside it),
+one Gauss rule spans d₀ … d_open. F is smooth on each piece (along a symmetry-breaking branch
+the load is even in the mode's amplitude, so linear in d at the bifurcation), so a few nodes are
+exact to well below the path's own trapezoid error. Every node is an equilibrium at a prescribed
+palm-centre travel (full dofs on the branch, the symmetric half on the symmetric path) and the
+unstable state a zero-load equilibrium: unknowns of the SAND model with their equilibrium
+conditions, so casadi differentiates E exactly through them.
+
+The warm start places the nodes on the traced followed path (its states interpolated in travel)
+and corrects each by Newton on the same casadi residual, so the warm start's E is the SAND
+model's E at that design. Units mm, N, mJ.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gsgcad.design.arch_casadi import ArchLayout, point_functions
+from gsgcad.errors import AnalysisError
+
+UNSTABLE = "unstable"          # the zero-load unstable equilibrium that starts the lobe
+BRANCH, PRIMARY = "lobe_a", "lobe_s"  # key prefixes of the nodes on the branch / the symmetric path
+NODES = {BRANCH: 5, PRIMARY: 3}  # Gauss–Legendre nodes per piece (the branch piece is the long one)
+SYMMETRIC_TOL = 1e-6           # |antisymmetric part| / |state| below this: a symmetric state
+NEWTON_TOL = 1e-9              # residual, relative to the path's force scale (round-off: ~1e-11)
+NEWTON_ITER = 30
+
+
+def gauss(count: int) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss–Legendre nodes and weights on [0, 1]."""
+    x, w = np.polynomial.legendre.leggauss(count)
+    return (x + 1) / 2, w / 2
+
+
+def is_lobe(key: str) -> bool:
+    """Whether a warm-start key is one of the barrier's states (no critical mode)."""
+    return key == UNSTABLE or key.startswith((BRANCH, PRIMARY))
+
+
+def node_keys(prefix: str) -> list[str]:
+    return [f"{prefix}{k}" for k in range(NODES[prefix])]
+
+
+def pieces(keys) -> dict[str, list[str]]:
+    """The lobe's pieces present among `keys` (prefix -> its node keys in order)."""
+    return {p: node_keys(p) for p in (BRANCH, PRIMARY) if f"{p}0" in keys}
+
+
+def _span(prefix: str, branch: bool, d0, d_tr, d_open):
+    """A piece's ends (mm): the branch d₀ … d_tr; the symmetric path d_tr (d₀ without a branch) … d_open."""
+    if prefix == BRANCH:
+        return d0, d_tr
+    return (d_tr if branch else d0), d_open
+
+
+def node_travels(prefix: str, branch: bool, d0, d_tr, d_open) -> list:
+    """Prescribed travels (mm) of a piece's nodes, floats or casadi expressions; `branch`: whether
+    the lobe has a branch piece (else d_tr is not used)."""
+    a, b = _span(prefix, branch, d0, d_tr, d_open)
+    return [a + xi * (b - a) for xi in gauss(NODES[prefix])[0]]
+
+
+def energy(d0, d_tr, d_open, lam: dict[str, list]):
+    """E (mJ) from the travels (mm) and each piece's node loads (N): floats or casadi expressions.
+    `lam` maps a piece's prefix to its loads; without a branch piece d_tr is not used."""
+    total = 0.0
+    for prefix, loads in lam.items():
+        a, b = _span(prefix, BRANCH in lam, d0, d_tr, d_open)
+        w = gauss(NODES[prefix])[1]
+        total = total - (b - a) * sum(float(wk) * lk for wk, lk in zip(w, loads))
+    return total
+
+
+def symmetric(u: np.ndarray, lay: ArchLayout) -> bool:
+    anti = lay.T.T @ u
+    return float(np.linalg.norm(anti)) <= SYMMETRIC_TOL * max(float(np.linalg.norm(u)), 1e-12)
+
+
+def _newton(lay: ArchLayout, palm: np.ndarray, u: np.ndarray, lam: float, travel: float | None,
+            fscale: float) -> tuple[np.ndarray, float]:
+    """The equilibrium nearest (u, λ) at a prescribed palm-centre travel (λ free), or at zero load
+    (travel None, λ = 0): Newton on the casadi residual, bordered by the travel condition."""
+    r_fun, k_fun = point_functions(lay)
+    n, c = lay.n, lay.control
+    u = np.array(u, float)
+    lam = 0.0 if travel is None else float(lam)
+    for _ in range(NEWTON_ITER):
+        r = np.array(r_fun(u, lam, palm, 1.0)).ravel()
+        K = np.array(k_fun(u, lam, palm, 1.0))
+        if travel is None:
+            if np.linalg.norm(r) <= NEWTON_TOL * fscale:
+                return u, lam
+            u -= np.linalg.solve(K, r)
+            continue
+        g = -u[c] - travel
+        if np.linalg.norm(r) <= NEWTON_TOL * fscale and abs(g) <= NEWTON_TOL * max(abs(travel), 1.0):
+            return u, lam
+        J = np.zeros((n + 1, n + 1))
+        J[:n, :n], J[c, n], J[n, c] = K, 1.0, -1.0   # ∂r/∂λ = e_control (1 N down at the apex)
+        step = np.linalg.solve(J, -np.concatenate([r, [g]]))
+        u, lam = u + step[:n], lam + step[n]
+    raise AnalysisError("energy barrier: a lobe state does not converge (Newton at fixed palm-centre travel)")
+
+
+def lobe_states(followed, open_travel: float, trigger, lay: ArchLayout, palm: np.ndarray, fscale: float):
+    """The barrier's warm start from the followed path (`continuation.Path`): {key: (λ, u, symmetric)}
+    of the unstable state and every node, each an exact equilibrium of the casadi model.
+    `trigger` is the trigger point's (travel, switched) or None; AnalysisError when the lobe is not
+    of the two forms the solve expresses (module docstring)."""
+    travel = -np.asarray(followed.control, float)
+    crossings = [e for e in followed.zero_load if -e.control < open_travel - 1e-9 and e.index > 0]
+    if not crossings:
+        raise AnalysisError("energy barrier: the followed path has no unstable equilibrium before the open state")
+    zero = crossings[-1]
+    d0 = -zero.control
+    u0, _ = _newton(lay, palm, zero.u, 0.0, None, fscale)
+    on_branch = not symmetric(u0, lay)
+    if on_branch and (trigger is None or not trigger[1] or not d0 < trigger[0] < open_travel):
+        raise AnalysisError("energy barrier: the followed path's lobe leaves the symmetric path but does not "
+                            "rejoin it at the trigger point before the open state")
+    d_tr = trigger[0] if on_branch else None
+    lobe = (travel >= d0 - 1e-9) & (travel <= open_travel + 1e-9)
+    if np.any(np.diff(travel[lobe]) < 0):
+        raise AnalysisError("energy barrier: the followed path turns back in travel inside the lobe")
+    out = {UNSTABLE: (0.0, u0, not on_branch)}
+    ts, states, loads = travel[lobe], followed.states[lobe], np.asarray(followed.lam)[lobe]
+    for prefix in ([BRANCH] if on_branch else []) + [PRIMARY]:
+        on = (ts <= d_tr) if prefix == BRANCH else (ts >= (d_tr if on_branch else d0))
+        t_p, s_p, l_p = ts[on], states[on], loads[on]
+        for key, d in zip(node_keys(prefix), node_travels(prefix, on_branch, d0, d_tr, open_travel)):
+            u = np.array([np.interp(d, t_p, s_p[:, j]) for j in range(lay.n)])
+            if prefix == PRIMARY:
+                u = lay.S @ (lay.S.T @ u)  # the symmetric path's state (the branch meets it at d_tr)
+            u, lam = _newton(lay, palm, u, float(np.interp(d, t_p, l_p)), d, fscale)
+            if prefix == BRANCH and symmetric(u, lay):
+                raise AnalysisError("energy barrier: a node of the lobe's branch fell onto the symmetric path")
+            out[key] = (lam, u, prefix == PRIMARY)
+    return out
