@@ -1,7 +1,9 @@
 # A gentle gripper for cherry tomatoes (up to 30 mm, about 7 g): the palm must snap shut at a light
 # touch (a low trigger force, so the fruit is not pushed away or bruised) yet stay reliably open
-# (a bistability margin), and open with as little force as possible. Base: the paper's 31 mm gripper.
-# Lengths mm, forces N.
+# (a bistability margin, and an energy barrier: the work that snaps the open palm shut must exceed
+# what a jolt of the arm on its way to the fruit gives it, of the order of the kinetic energy of the
+# three open fingers, about 1.4 g of silicone, at 0.2 m/s: 0.03 mJ), and open with as little force
+# as possible. Base: the paper's 31 mm gripper. Lengths mm, forces N, energies mJ.
 base: ../templates/gsg_paper.yaml
 variables:
   palm.wall_thickness: [0.7, 1.6]
@@ -10,5 +12,6 @@ variables:
 targets:
   trigger_force_N: {min: 0.02, max: 0.05}
   bistability_margin: {min: 0.15}
+  energy_barrier_mJ: {min: 0.03}
 objective: {minimize: opening_force_N}
 limits: {min_wall: 0.7}

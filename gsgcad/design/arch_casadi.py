@@ -155,22 +155,17 @@ def functions(lay: ArchLayout, load: str) -> tuple[ca.Function, ca.Function]:
             ca.Function("K", [u, lam, p, ef], [ca.jacobian(r, u)]))
 
 
-_POINT: dict = {}  # (elements, E) -> the point load's casadi (r, K): building them costs about a second
-
-
-def point_functions(lay: ArchLayout) -> tuple[ca.Function, ca.Function]:
-    """`functions(lay, "point")`, built once per layout."""
-    key = (lay.elements, lay.E)
-    if key not in _POINT:
-        _POINT[key] = functions(lay, "point")
-    return _POINT[key]
+_TANGENTS: dict = {}  # (elements, E) -> casadi K Function: building one costs about a second
 
 
 def linear_state(lay: ArchLayout, palm: np.ndarray) -> np.ndarray:
     """The closed (stress-free) state's linear response to 1 N at the apex (mm per N, free dofs):
     u = K(0)⁻¹ f_ext with this model's own tangent, so it is the state the SAND model's `linear`
     block solves for. The palm centre's initial stiffness is 1 / its travel."""
-    K = np.array(point_functions(lay)[1](np.zeros(lay.n), 0.0, palm, 1.0))
+    key = (lay.elements, lay.E)
+    if key not in _TANGENTS:
+        _TANGENTS[key] = functions(lay, "point")[1]
+    K = np.array(_TANGENTS[key](np.zeros(lay.n), 0.0, palm, 1.0))
     f = np.zeros(lay.n)
     f[lay.control] = -1.0   # r = K u + λ e_control: 1 N down at the apex
     return np.linalg.solve(K, f)

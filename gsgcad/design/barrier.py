@@ -20,15 +20,15 @@ unstable state a zero-load equilibrium: unknowns of the SAND model with their eq
 conditions, so casadi differentiates E exactly through them.
 
 The warm start places the nodes on the traced followed path (its states interpolated in travel)
-and corrects each by Newton on the same casadi residual, so the warm start's E is the SAND
-model's E at that design. Units mm, N, mJ.
+and corrects each by Newton on the traced model's own residual (`FrameModel`, the model the casadi
+residual writes), so the warm start's E is the SAND model's E at that design. Units mm, N, mJ.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from gsgcad.design.arch_casadi import ArchLayout, point_functions
+from gsgcad.design.arch_casadi import ArchLayout
 from gsgcad.errors import AnalysisError
 
 UNSTABLE = "unstable"          # the zero-load unstable equilibrium that starts the lobe
@@ -89,17 +89,24 @@ def symmetric(u: np.ndarray, lay: ArchLayout) -> bool:
     return float(np.linalg.norm(anti)) <= SYMMETRIC_TOL * max(float(np.linalg.norm(u)), 1e-12)
 
 
-def _newton(lay: ArchLayout, palm: np.ndarray, u: np.ndarray, lam: float, travel: float | None,
-            fscale: float) -> tuple[np.ndarray, float]:
+def _newton(problem, u: np.ndarray, lam: float, travel: float | None, fscale: float) -> tuple[np.ndarray, float]:
     """The equilibrium nearest (u, λ) at a prescribed palm-centre travel (λ free), or at zero load
-    (travel None, λ = 0): Newton on the casadi residual, bordered by the travel condition."""
-    r_fun, k_fun = point_functions(lay)
-    n, c = lay.n, lay.control
+    (travel None, λ = 0): Newton on the point-load `continuation.Problem`'s residual, bordered by
+    the travel condition."""
+    try:
+        return _newton_steps(problem, u, lam, travel, fscale)
+    except np.linalg.LinAlgError:
+        pass  # a singular tangent: the lobe's state lies on a bifurcation (a palm at the monostable border)
+    raise AnalysisError("energy barrier: a lobe state does not converge (singular tangent)")
+
+
+def _newton_steps(problem, u, lam, travel, fscale):
+    n, c = problem.n, problem.control
     u = np.array(u, float)
     lam = 0.0 if travel is None else float(lam)
     for _ in range(NEWTON_ITER):
-        r = np.array(r_fun(u, lam, palm, 1.0)).ravel()
-        K = np.array(k_fun(u, lam, palm, 1.0))
+        r, K = problem.assemble(u, lam)
+        K = K.toarray() if hasattr(K, "toarray") else np.asarray(K)
         if travel is None:
             if np.linalg.norm(r) <= NEWTON_TOL * fscale:
                 return u, lam
@@ -115,18 +122,21 @@ def _newton(lay: ArchLayout, palm: np.ndarray, u: np.ndarray, lam: float, travel
     raise AnalysisError("energy barrier: a lobe state does not converge (Newton at fixed palm-centre travel)")
 
 
-def lobe_states(followed, open_travel: float, trigger, lay: ArchLayout, palm: np.ndarray, fscale: float):
-    """The barrier's warm start from the followed path (`continuation.Path`): {key: (λ, u, symmetric)}
-    of the unstable state and every node, each an exact equilibrium of the casadi model.
+def lobe_states(problem, followed, open_travel: float, trigger, lay: ArchLayout, fscale: float):
+    """The barrier's warm start from the followed path (`continuation.Path`) of the point-load
+    `problem`: {key: (λ, u, symmetric)} of the unstable state and every node, each an equilibrium.
     `trigger` is the trigger point's (travel, switched) or None; AnalysisError when the lobe is not
     of the two forms the solve expresses (module docstring)."""
-    travel = -np.asarray(followed.control, float)
-    crossings = [e for e in followed.zero_load if -e.control < open_travel - 1e-9 and e.index > 0]
-    if not crossings:
-        raise AnalysisError("energy barrier: the followed path has no unstable equilibrium before the open state")
-    zero = crossings[-1]
-    d0 = -zero.control
-    u0, _ = _newton(lay, palm, zero.u, 0.0, None, fscale)
+    travel, loads = -np.asarray(followed.control, float), np.asarray(followed.lam, float)
+    # the zero crossing before the lobe, as `analysis.metrics` finds it: back from the open state
+    i = int(np.searchsorted(np.maximum.accumulate(travel), open_travel)) - 1
+    while i > 0 and loads[i] < 0:
+        i -= 1
+    if i <= 0 or i + 1 >= len(loads) or loads[i + 1] >= 0:
+        raise AnalysisError("energy barrier: the followed path has no negative lobe before the open state")
+    w = loads[i] / (loads[i] - loads[i + 1])
+    u0, _ = _newton(problem, followed.states[i] + w * (followed.states[i + 1] - followed.states[i]), 0.0, None, fscale)
+    d0 = -float(u0[problem.control])
     on_branch = not symmetric(u0, lay)
     if on_branch and (trigger is None or not trigger[1] or not d0 < trigger[0] < open_travel):
         raise AnalysisError("energy barrier: the followed path's lobe leaves the symmetric path but does not "
@@ -136,7 +146,7 @@ def lobe_states(followed, open_travel: float, trigger, lay: ArchLayout, palm: np
     if np.any(np.diff(travel[lobe]) < 0):
         raise AnalysisError("energy barrier: the followed path turns back in travel inside the lobe")
     out = {UNSTABLE: (0.0, u0, not on_branch)}
-    ts, states, loads = travel[lobe], followed.states[lobe], np.asarray(followed.lam)[lobe]
+    ts, states, loads = travel[lobe], followed.states[lobe], loads[lobe]
     for prefix in ([BRANCH] if on_branch else []) + [PRIMARY]:
         on = (ts <= d_tr) if prefix == BRANCH else (ts >= (d_tr if on_branch else d0))
         t_p, s_p, l_p = ts[on], states[on], loads[on]
@@ -144,7 +154,7 @@ def lobe_states(followed, open_travel: float, trigger, lay: ArchLayout, palm: np
             u = np.array([np.interp(d, t_p, s_p[:, j]) for j in range(lay.n)])
             if prefix == PRIMARY:
                 u = lay.S @ (lay.S.T @ u)  # the symmetric path's state (the branch meets it at d_tr)
-            u, lam = _newton(lay, palm, u, float(np.interp(d, t_p, l_p)), d, fscale)
+            u, lam = _newton(problem, u, float(np.interp(d, t_p, l_p)), d, fscale)
             if prefix == BRANCH and symmetric(u, lay):
                 raise AnalysisError("energy barrier: a node of the lobe's branch fell onto the symmetric path")
             out[key] = (lam, u, prefix == PRIMARY)

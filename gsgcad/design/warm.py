@@ -62,11 +62,13 @@ class Guess:
 
 
 def _traced(spec: GripperSpec, elements: int, load: str, travel: float, switch: bool = False):
-    """The arch's trace (`continuation.TraceResult`); its followed path only with `switch`."""
+    """The arch's trace (`continuation.TraceResult`; its followed path only with `switch`) and its
+    `continuation.Problem`."""
     case = arch_case(spec, elements, load)
     case["control"]["max_abs"] = travel * case["control"]["max_abs"] / TRAVEL
     fc = parse_case(case)
-    return trace(FrameModel(fc).problem(), max_abs=fc.max_abs, switch=switch)
+    problem = FrameModel(fc).problem()
+    return trace(problem, max_abs=fc.max_abs, switch=switch), problem
 
 
 def _guess(c) -> Guess:
@@ -114,7 +116,7 @@ def point_guesses(spec: GripperSpec, elements: int, lay: ArchLayout | None = Non
     given the casadi layout, also `linear` (the state under 1 N at the apex, linear response) and,
     with `lobe`, the energy barrier's states on the followed path (`barrier.lobe_states`; each
     Guess's `symmetric_mode` there says whether the state itself is mirror-symmetric)."""
-    res = _traced(spec, elements, "point", TRAVEL, switch=lobe)
+    res, problem = _traced(spec, elements, "point", TRAVEL, switch=lobe)
     path = res.primary
     out: dict[str, Guess] = {}
     crit = list(path.critical)
@@ -125,11 +127,11 @@ def point_guesses(spec: GripperSpec, elements: int, lay: ArchLayout | None = Non
     if lay is not None:
         out["linear"] = Guess(1.0, linear_state(lay, palm_vector(spec)), None, None, 0.0)
     if lobe:
-        out |= _lobe(res.followed, out, lay, spec)
+        out |= _lobe(problem, res.followed, out, lay)
     return out
 
 
-def _lobe(followed, point: dict[str, Guess], lay: ArchLayout, spec: GripperSpec) -> dict[str, Guess]:
+def _lobe(problem, followed, point: dict[str, Guess], lay: ArchLayout) -> dict[str, Guess]:
     """The energy barrier's warm start (`barrier.lobe_states`) from the followed path: the trigger
     point counts as where a lobe on the branch rejoins the symmetric path if the followed path
     switched there."""
@@ -140,7 +142,7 @@ def _lobe(followed, point: dict[str, Guess], lay: ArchLayout, spec: GripperSpec)
         back = any(c.switched and abs(-c.control - d_tr) <= REJOIN * max(d_tr, 1.0) for c in followed.critical)
         trigger = (d_tr, back)
     opening = point[opening_role(point)]
-    states = lobe_states(followed, point["open"].travel(control), trigger, lay, palm_vector(spec), abs(opening.lam))
+    states = lobe_states(problem, followed, point["open"].travel(control), trigger, lay, abs(opening.lam))
     return {k: Guess(lam, u, None, sym, opening.s) for k, (lam, u, sym) in states.items()}
 
 
@@ -148,7 +150,7 @@ def pressure_guesses(spec: GripperSpec, elements: int, closing: bool = False) ->
     """The pressure path's opening candidates `open_limit`, `open_bif` (kPa); with `closing`, the
     path traced on to the open state, and its `trigger` (the closing pressure's point, the vacuum
     that snaps the open palm back) and `open` (AnalysisError if it has no open state)."""
-    path = _traced(spec, elements, "pressure", TRAVEL if closing else PRESSURE_TRAVEL).primary
+    path = _traced(spec, elements, "pressure", TRAVEL if closing else PRESSURE_TRAVEL)[0].primary
     crit = list(path.critical)
     out: dict[str, Guess] = {}
     first = _openings(crit, out)

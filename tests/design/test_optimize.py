@@ -103,13 +103,21 @@ def test_robust_run_holds_at_every_corner():
         assert m["bistability_margin"] >= 0.15 * (1 - tol)
 
 
-def test_infeasible_target_is_exit_3_naming_it(tmp_path):
-    f = write_run(tmp_path / "run.yaml", variables={"palm.wall_thickness": [0.8, 1.4]},
-                  targets={"trigger_force_N": {"min": 2.0}})
+def test_infeasible_targets_are_exit_3_naming_each(tmp_path):
+    """No wall of the box gives a 2 N trigger force or a 0.5 mJ energy barrier: exit 3 naming each
+    target and its shortfall at the best design found, the thickest wall (both grow with it),
+    whose values an analysis of its own confirms."""
+    f = write_run(tmp_path / "run.yaml", variables={"palm.wall_thickness": [1.2, 1.4]},
+                  targets={"trigger_force_N": {"min": 2.0}, "energy_barrier_mJ": {"min": 0.5}})
     r = subprocess.run([GSGCAD, "optimize", str(f), "-o", str(tmp_path / "out")], capture_output=True, text=True)
     assert r.returncode == 3
-    assert "trigger_force_N min 2: the best design found gives" in r.stderr and "short by" in r.stderr
     assert not (tmp_path / "out").exists()  # nothing is written on failure
+    thickest = run_level(apply(load_spec(BASE), {"palm.wall_thickness": 1.4}), "arch", 128, pressure=False).metrics
+    for name, bound in (("trigger_force_N", "2"), ("energy_barrier_mJ", "0.5")):
+        got = re.search(rf"{name} min {bound}: the best design found gives ([0-9.]+), short by ([0-9.]+)", r.stderr)
+        assert got, r.stderr
+        assert float(got[1]) == pytest.approx(thickest[name], rel=0.01)
+        assert float(got[2]) == pytest.approx(float(bound) - float(got[1]), rel=0.01)
 
 
 def test_unmeetable_in_api_raises_analysis_error():
@@ -142,7 +150,41 @@ def test_cherry_tomato_example_meets_its_targets():
     assert all(out.x[p] >= out.run.model.limits.min_wall * (1 - 1e-7) for p in out.x if p in WALLS)
     m = out.optimum.metrics
     assert 0.02 * (1 - out.optimum.error) <= m["trigger_force_N"] <= 0.05 and m["bistability_margin"] >= 0.15
-    assert m["opening_force_N"] < out.baseline.metrics["opening_force_N"]  # the objective improved
+    # the energy barrier by an analysis of its own at the verified resolution (the followed path's lobe)
+    assert verified_level(out.spec, out).metrics["energy_barrier_mJ"] >= 0.03 * (1 - out.optimum.error)
+    # a local optimum: every neighbour 2 % of a range away along a variable (inside the box) misses a
+    # target or opens with no less force, by analyses of their own (the base itself is not in the box:
+    # its 0.6 mm rim is below limits.min_wall)
+    for p, (lo, hi) in out.run.variables.items():
+        for step in (-0.02 * (hi - lo), 0.02 * (hi - lo)):
+            v = out.x[p] + step
+            if not max(lo, out.run.model.limits.min_wall if p in WALLS else lo) <= v <= hi:
+                continue
+            n = verified_level(apply(out.spec, {p: v}), out).metrics
+            meets = n["bistable"] and 0.02 <= n["trigger_force_N"] <= 0.05 and n["bistability_margin"] >= 0.15 \
+                and n["energy_barrier_mJ"] >= 0.03
+            assert not meets or n["opening_force_N"] >= m["opening_force_N"] * (1 - out.optimum.error), (p, step)
+
+
+def test_energy_barrier_target_hits_its_independent_value():
+    """One variable pinned by an energy-barrier target: the wall whose barrier (the area of the
+    followed path's negative lobe) is 0.06 mJ, against bisection on the analysis's own barrier at
+    the resolution the optimum was verified at."""
+    run = run_from_dict({"base": BASE, "solver": FAST, "variables": {"palm.wall_thickness": [0.8, 1.4]},
+                         "targets": {"energy_barrier_mJ": {"min": 0.06, "max": 0.06}}}, "barrier", ROOT)
+    out = optimize(run)
+    assert out.baseline.metrics["energy_barrier_mJ"] < 0.055  # the base is off the target
+    resolution = out.optimum.models[0]["resolution"]
+    base = load_spec(BASE)
+    barrier = lambda t: run_level(apply(base, {"palm.wall_thickness": t}), "arch", resolution,  # noqa: E731
+                                  pressure=False).metrics["energy_barrier_mJ"] - 0.06
+    t_known = brentq(barrier, 1.0, 1.1, xtol=1e-5)
+    t_opt = out.x["palm.wall_thickness"]
+    # the barrier within the verification's 1 % tolerance of 0.06 mJ; E ∝ t^6.5 here, so t to 0.15 %
+    assert abs(barrier(t_opt)) <= 0.01 * 0.06
+    assert t_opt == pytest.approx(t_known, rel=1.5e-3)
+
+
 
 
 HOLD = {"variables": {"palm.wall_thickness": [0.8, 1.4], "palm.dome_rise": [7.0, 10.0]},

@@ -38,9 +38,12 @@ def test_examples_and_good_run_validate():
     more = run_from_dict(with_(targets={"holding_force_N.sphere_30": {"min": 5.0}, "safety_factor.cube_30": {"min": 2},
                                         "finger_opening_deg": {"min": 30}, "opening_pressure_kPa": {"max": 1},
                                         "closing_pressure_kPa": {"max": -0.01},
-                                        "open_stroke_mm": {"min": 10}, "opening_force_N": {"max": 1}}), "more", ROOT)
+                                        "open_stroke_mm": {"min": 10}, "opening_force_N": {"max": 1},
+                                        "energy_barrier_mJ": {"min": 0.05}},
+                               objective={"maximize": "energy_barrier_mJ"}), "more", ROOT)
     assert set(more.targets) == {"holding_force_N.sphere_30", "safety_factor.cube_30", "finger_opening_deg",
-                                 "opening_pressure_kPa", "closing_pressure_kPa", "open_stroke_mm", "opening_force_N"}
+                                 "opening_pressure_kPa", "closing_pressure_kPa", "open_stroke_mm", "opening_force_N",
+                                 "energy_barrier_mJ"}
     for f in sorted((ROOT / "optimize").glob("*.yaml")):
         assert load_run(f).base.name
 
@@ -62,9 +65,8 @@ def test_examples_and_good_run_validate():
     (with_(targets={"holding_force_N.ball": {"min": 1}}), "targets.holding_force_N.ball", "no object 'ball'"),
     (with_(targets={"grasp_mode.sphere_30": {"min": 1}}), "targets.grasp_mode.sphere_30",
      "cannot be a target: a category"),
-    (with_(targets__energy_barrier_mJ={"min": 1}), "targets.energy_barrier_mJ", "cannot be a target: an area"),
     (with_(targets__bistable={"min": 1}), "targets.bistable", "cannot be a target: a yes/no verdict"),
-    (with_(objective={"maximize": "energy_barrier_mJ"}), "objective.maximize", "cannot be an objective: an area"),
+    (with_(objective={"maximize": "bistable"}), "objective.maximize", "cannot be an objective: a yes/no verdict"),
     (with_(objective={"minimize": "opening_force_N", "maximize": "trigger_force_N"}), "objective.minimize",
      "exactly one"),
     (with_(objective={"maximize": "palm.cap"}), "objective.maximize", "unknown metric"),
