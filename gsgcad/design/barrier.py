@@ -33,7 +33,7 @@ from gsgcad.errors import AnalysisError
 
 UNSTABLE = "unstable"          # the zero-load unstable equilibrium that starts the lobe
 BRANCH, PRIMARY = "lobe_a", "lobe_s"  # key prefixes of the nodes on the branch / the symmetric path
-NODES = {BRANCH: 5, PRIMARY: 3}  # Gauss–Legendre nodes per piece (the branch piece is the long one)
+NODES = {BRANCH: 3, PRIMARY: 2}  # Gauss–Legendre nodes per piece: on the templates 3 + 2 give E to 1e-5 of 5 + 3
 SYMMETRIC_TOL = 1e-6           # |antisymmetric part| / |state| below this: a symmetric state
 NEWTON_TOL = 1e-9              # residual, relative to the path's force scale (round-off: ~1e-11)
 NEWTON_ITER = 30

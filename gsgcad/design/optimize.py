@@ -2,7 +2,8 @@
 
 1. start: the base design (or the GP start of `gp_start` when `solver.gp_samples` > 0; when the
    start's path lacks a needed point, e.g. it is not bistable, a sampled start: `_start`);
-2. warm start: the arch's primary paths traced at the start, their critical points read off;
+2. warm start: the arch's primary paths traced at the start, their critical points read off (and,
+   for an energy barrier, the followed path's negative lobe: `barrier`);
 3. local solve: IPOPT on the SAND formulation (`sand`, exact derivatives from casadi), in
    trust-region steps: a step counts only if the paths traced again at its design have the points
    the solve followed and its merit improved (`_local`); when the two opening candidates meet, the

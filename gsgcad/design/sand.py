@@ -15,8 +15,12 @@ the opening point, trigger force = −λ of the trigger point, margin their rati
 open state's apex travel, finger opening its rim rotation, opening pressure the pressure path's
 opening λ, and a scene object's holding force the closed form of `grasp_model` in the opening
 force, the open state's stroke and rim rotation and the apex stiffness, with the grasp's closure
-(contacts, deflections) as parameters frozen for the step. IPOPT receives exact first and second
-derivatives of all of it from casadi (no finite differences).
+(contacts, deflections) as parameters frozen for the step. The energy barrier is a Gauss
+quadrature of the load over the followed path's negative lobe (`barrier`): a zero-load unstable
+state and nodes at prescribed travels between it, the trigger point and the open state, each an
+equilibrium block (every free dof where the lobe lies on the symmetry-breaking branch, the
+symmetric half on the symmetric path), its load λ an unknown. IPOPT receives exact first and
+second derivatives of all of it from casadi (no finite differences).
 
 Targets are elastic (ℓ1 exact penalty on normalised violations), so an infeasible run still ends at
 the design that misses its targets least, which is what the report names. Each solve is confined
@@ -226,7 +230,8 @@ class Sand:
             for path in sorted(self.paths):
                 fref = self.fref[path]
                 for key in self.keys[path]:
-                    basis = ca.DM(self._basis(path, key))
+                    full = self._basis(path, key) is not self.lay.S
+                    basis = ca.DM.eye(lay.n) if full else S  # sparse: no n² zero terms in the graph
                     v = ca.SX.sym(f"v_{ci}_{path}_{key}", basis.shape[1])
                     u = basis @ v
                     lam = 0.0 if key in STATES or key == UNSTABLE else ca.SX.sym(f"lam_{ci}_{path}_{key}")
