@@ -1,6 +1,6 @@
 """Optimiser speed: median wall time of whole runs (goal: a five-variable run with three targets,
 optimize/strong_200g.yaml, in <= 30 s on the 2-core machine), with the work counted: SAND solves,
-IPOPT iterations and function evaluations, the arch paths traced for warm starts and checks, the
+IPOPT iterations and function evaluations, the NLPs built, the arch paths traced for warm starts and checks, the
 full-path analyses of the verification, and where the time went.
 
     .venv/bin/python benchmarks/bench_optimize.py [--repeat 3] [--all]
@@ -45,6 +45,7 @@ def one(run):
     traces = Counter(opt, "_guesses")
     checks = Counter(opt, "_analysed")
     fits = Counter(opt, "fit")  # closure fits of a holding force (a fit kept inside its box is not one)
+    builds = Counter(opt, "Sand")  # NLPs built (casadi's exact Hessian is generated once per structure)
     # every grasp closure: traces and fits (grasp_model), verification (analysis.grasp)
     closures = [Counter(grasp_model, "close_on"), Counter(grasp, "close_on")]
     try:
@@ -55,6 +56,7 @@ def one(run):
         traces.restore()
         checks.restore()
         fits.restore()
+        builds.restore()
         for c in closures:
             c.restore()
     solves = [r for _, r in out.rounds]
@@ -63,6 +65,7 @@ def one(run):
             "f": ev("nlp_f"), "g": ev("nlp_g"), "jac": ev("nlp_jac_g"), "hess": ev("nlp_hess_l"),
             "solve_s": sum(r.wall_time_s for r in solves), "traces": traces.calls, "trace_s": traces.seconds,
             "verify": checks.calls, "verify_s": checks.seconds, "fits": fits.calls, "fit_s": fits.seconds,
+            "builds": builds.calls, "build_s": builds.seconds,
             "closures": sum(c.calls for c in closures), "closure_s": sum(c.seconds for c in closures)}
 
 
@@ -75,7 +78,7 @@ def main():
     if args.all:
         cases += [("cherry_tomato", False, 1), ("large_54mm", False, 1)]
     print(f"{'run':<15}{'GP':>4}{'vars':>5}{'tgts':>5}{'median s':>10}{'solves':>7}{'IPOPT it':>9}{'f ev':>6}"
-          f"{'hess ev':>8}{'solve s':>8}{'traces':>7}{'trace s':>8}{'verify':>7}{'verify s':>9}{'fits':>5}{'fit s':>6}"
+          f"{'hess ev':>8}{'solve s':>8}{'NLPs':>5}{'build s':>8}{'traces':>7}{'trace s':>8}{'verify':>7}{'verify s':>9}{'fits':>5}{'fit s':>6}"
           f"{'closures':>9}{'closure s':>10}")
     for name, gp, repeat in cases:
         run = load_run(ROOT / "optimize" / f"{name}.yaml")
@@ -86,11 +89,12 @@ def main():
         med = statistics.median(r["wall"] for r in rows)
         r = rows[0]  # deterministic: the counts are the same every time
         print(f"{name:<15}{'yes' if gp else 'no':>4}{len(run.variables):>5}{len(run.targets):>5}{med:>10.1f}"
-              f"{r['solves']:>7}{r['iterations']:>9}{r['f']:>6}{r['hess']:>8}{r['solve_s']:>8.1f}{r['traces']:>7}"
+              f"{r['solves']:>7}{r['iterations']:>9}{r['f']:>6}{r['hess']:>8}{r['solve_s']:>8.1f}{r['builds']:>5}"
+              f"{r['build_s']:>8.1f}{r['traces']:>7}"
               f"{r['trace_s']:>8.1f}{r['verify']:>7}{r['verify_s']:>9.1f}{r['fits']:>5}{r['fit_s']:>6.1f}"
               f"{r['closures']:>9}{r['closure_s']:>10.1f}")
     print("goal: a five-variable run with three targets <= 30 s (strong_200g: five variables, four targets, one a "
-          "holding force); traces: warm starts and step checks (each traces every corner's paths and closes on the "
+          "holding force); NLPs: SAND problems built (casadi generates each one's exact derivatives once); traces: warm starts and step checks (each traces every corner's paths and closes on the "
           "grasped objects), verify: full-path analyses (baseline and every round), fits: closure fits of the holding "
           "force's model at each step's start, closures: every grasp closure (contact.close_on) in all of them")
 

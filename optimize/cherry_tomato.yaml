@@ -15,3 +15,6 @@ targets:
   energy_barrier_mJ: {min: 0.03}
 objective: {minimize: opening_force_N}
 limits: {min_wall: 0.7}
+# with the barrier the box holds two local optima, a shallow dome and a deep one (opening force
+# 0.1245 and 0.1273 N at the verification): the GP start of 16 samples lands by the shallow one
+solver: {gp_samples: 16}
