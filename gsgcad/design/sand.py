@@ -270,7 +270,7 @@ class Sand:
                     ps = pieces(self.keys[path])
                     ends = (travel[(path, UNSTABLE)], travel[(path, "trigger")], travel[(path, "open")])
                     for prefix, ks in ps.items():
-                        for k, d in zip(ks, node_travels(prefix, BRANCH in ps, *ends)):
+                        for k, d in zip(ks, node_travels(prefix, *ends)):
                             eq(travel[(path, k)] - d)
                     order.append((ends[1] if BRANCH in ps else ends[2]) - ends[0])
                 if path in sel:

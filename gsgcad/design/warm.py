@@ -135,14 +135,13 @@ def _lobe(problem, followed, point: dict[str, Guess], lay: ArchLayout) -> dict[s
     """The energy barrier's warm start (`barrier.lobe_states`) from the followed path: the trigger
     point counts as where a lobe on the branch rejoins the symmetric path if the followed path
     switched there."""
-    control = lay.control
     trigger = None
     if "trigger" in point:
-        d_tr = point["trigger"].travel(control)
+        d_tr = point["trigger"].travel(lay.control)
         back = any(c.switched and abs(-c.control - d_tr) <= REJOIN * max(d_tr, 1.0) for c in followed.critical)
-        trigger = (d_tr, back)
+        trigger = (point["trigger"], back)
     opening = point[opening_role(point)]
-    states = lobe_states(problem, followed, point["open"].travel(control), trigger, lay, abs(opening.lam))
+    states = lobe_states(problem, followed, point["open"], trigger, lay, abs(opening.lam))
     return {k: Guess(lam, u, None, sym, opening.s) for k, (lam, u, sym) in states.items()}
 
 

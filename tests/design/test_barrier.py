@@ -3,14 +3,16 @@ trapezoid over the traced followed path's negative lobe (`analysis.metrics`)."""
 
 import numpy as np
 import pytest
+from scipy.interpolate import CubicSpline
 
 from gsgcad.analysis.palm import run_level
 from gsgcad.analysis.palm_arch import arch_case
 from gsgcad.design.arch_casadi import layout
-from gsgcad.design.barrier import BRANCH, UNSTABLE, gauss, symmetric
+from gsgcad.design.barrier import BRANCH, WHOLE, UNSTABLE, energy, gauss, lobe_states, node_keys, symmetric
 from gsgcad.design.run import apply
 from gsgcad.design.warm import guess_metrics, warm_start
 from gsgcad.mechanics.case import parse_case
+from gsgcad.mechanics.continuation import trace
 from gsgcad.mechanics.frame import FrameModel
 
 
@@ -51,3 +53,23 @@ def test_lobe_starts_on_the_followed_path(templates, name):
     F, d = np.asarray(primary["load_factor"]), -np.asarray(primary["displacement"])
     i = int(np.flatnonzero((F[:-1] > 0) & (F[1:] <= 0))[0])
     assert point[UNSTABLE].travel(lay.control) - d[i + 1] > 1.0
+
+
+def test_a_lobe_on_the_symmetric_path_is_its_area(templates):
+    """The whole-lobe form (no branch piece): the paper template's primary path taken as the
+    followed one gives the area of its own lobe, a cubic spline's through its traced samples from
+    its zero crossing to the open state (their trapezoid is 0.6 % low: this lobe is long and curved)."""
+    spec = templates["gsg_paper"]
+    lay, point = _lobe(spec)
+    fc = parse_case(arch_case(spec, 32, "point"))
+    problem = FrameModel(fc).problem()
+    primary = trace(problem, max_abs=fc.max_abs, switch=False).primary
+    states = lobe_states(problem, primary, point["open"], None, lay, point["open_bif"].lam)
+    assert set(states) == {UNSTABLE, *node_keys(WHOLE)} and all(sym for _, _, sym in states.values())
+    d_open = point["open"].travel(lay.control)
+    quadrature = energy(-states[UNSTABLE][1][lay.control], None, d_open, {WHOLE: [states[k][0] for k in node_keys(WHOLE)]})
+    d, F = -primary.control, primary.lam
+    i = int(np.flatnonzero((F[:-1] > 0) & (F[1:] <= 0) & (d[1:] < d_open))[-1])
+    spline = CubicSpline(d[i:np.searchsorted(d, d_open) + 1], F[i:np.searchsorted(d, d_open) + 1])
+    ends = [r for r in spline.roots() if d[i] <= r <= d_open]
+    assert quadrature == pytest.approx(-spline.integrate(min(ends), max(ends)), rel=2e-3)
