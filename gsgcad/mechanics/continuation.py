@@ -65,6 +65,9 @@ class Problem:
     refine: how a single eigenvalue crossing is located: "det" (Illinois on det K, with
         bisection where it stalls) or "secant" (``critical._refine_secant``: index-sided
         secant on det K, symmetric paths solved among symmetric states).
+    refiner(arc, base, t, a, b, s0, project) -> (h, Point, index, refined, split) | NotImplemented:
+        an optional compiled equivalent of ``critical._refine_secant``'s loop (it adds its
+        factorisations to ``arc.factorizations``); NotImplemented hands it back to Python.
     """
 
     n: int
@@ -79,6 +82,7 @@ class Problem:
     u0: np.ndarray | None = None
     corrector: Callable | None = None
     refine: str = "det"
+    refiner: Callable | None = None
 
 
 @dataclass(frozen=True)
@@ -463,7 +467,7 @@ class _Tracer:
             trail.add(cur.s + cur.h, cur.branch, q)
             # the predictor's error grows as h²: aim it at `predictor_error`, and never
             # grow a step whose Newton needed more than `target_iter` iterations
-            grow = np.clip(np.sqrt(o["predictor_error"] / max(q.first, 1e-300)), 0.5, 2.0)
+            grow = min(max(math.sqrt(o["predictor_error"] / max(q.first, 1e-300)), 0.5), 2.0)
             grow = min(grow, 1.0) if q.iterations > o["target_iter"] else grow
             cur = _Cursor(q, tq, min(cur.h * grow, o["max_step"]), cur.s + cur.h, cur.branch, cur.asym)
 

@@ -18,6 +18,7 @@ All searches run on the step's own parameterisation: the equilibrium on the hype
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -93,7 +94,7 @@ def null_space(p: Point, k: int) -> np.ndarray:
     """(k, n) orthonormal basis of the k-dimensional near-null space of p's tangent, by
     block inverse iteration with its factor; each vector signed so its largest entry is > 0."""
     n = p.u.size
-    X = np.random.default_rng(0).standard_normal((n, k))
+    X = _start_block(n, k)
     for _ in range(3):
         if k == 1:  # one vector: normalising is its QR
             X = p.F.solve(X).reshape(n, 1)
@@ -104,9 +105,16 @@ def null_space(p: Point, k: int) -> np.ndarray:
     return (X * np.sign(X[big, np.arange(k)])).T
 
 
+@functools.lru_cache(maxsize=8)
+def _start_block(n: int, k: int) -> np.ndarray:
+    """The (fixed, seeded) random start block of ``null_space``, shared: never written to (a
+    generator per call costs more than the inverse iteration on a small tangent)."""
+    return np.random.default_rng(0).standard_normal((n, k))
+
+
 def _det(p: Point, ref: float) -> float:
-    """det K relative to exp(ref)."""
-    return p.F.sign * np.exp(np.clip(p.F.logdet - ref, -700.0, 700.0))
+    """det K relative to exp(ref) (math on scalars: np.clip's dispatch cost more than the rest)."""
+    return p.F.sign * math.exp(min(max(p.F.logdet - ref, -700.0), 700.0))
 
 
 def _chord_point(a: tuple[float, Point], b: tuple[float, Point], h: float) -> tuple[np.ndarray, float]:
@@ -210,6 +218,14 @@ def _refine_secant(arc: Arc, base: Point, t: Tangent, a: tuple[float, Point], b:
     tolerance. Returns (h, point) instead if a point shows a hidden second crossing (as
     _refine_one does)."""
     keep = _symmetric_states(arc, a[1], b[1])
+    if arc.p.refiner is not None:  # the same loop, compiled
+        out = arc.p.refiner(arc, base, t, a, b, s0, keep)
+        if out is not NotImplemented:
+            hc, pc, index, refined, split = out
+            if split:
+                return hc, pc
+            modes = null_space(pc, 1)  # the compiled loop returns only a converged (regular) pc
+            return Crossing(hc, pc, _kind(base, t, pc, modes), modes, index, bool(refined))
     ref = base.F.logdet
     fa, fb = abs(_det(a[1], ref)), -abs(_det(b[1], ref))
     side = 0

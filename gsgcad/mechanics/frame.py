@@ -20,8 +20,9 @@ from gsgcad.mechanics.arclength import _FLOOR, Point
 from gsgcad.mechanics.case import FrameCase, parse_case
 from gsgcad.mechanics.continuation import Problem, TraceResult, trace
 from gsgcad.mechanics.corotational import beam, pressure
-from gsgcad.mechanics.critical import SymmetricPart
-from gsgcad.mechanics.kernels import CONVERGED, CONVERGED_UNTRUSTED, UNTRUSTED, assemble_band, correct_band, ldl_band
+from gsgcad.mechanics.critical import _BRACKET_ITER, _MAX_REFINE, _SECANT_REL, SymmetricPart
+from gsgcad.mechanics.kernels import (CONVERGED, CONVERGED_UNTRUSTED, FALLBACK, SPLIT, UNTRUSTED, assemble_band,
+                                      correct_band, ldl_band, refine_band)
 from gsgcad.mechanics.linalg import _GROWTH, Band, Factor, SymBand, _band_lu, _general_band, band_layout, ldl_factor
 from gsgcad.mechanics.symmetry import mirror_map
 
@@ -217,22 +218,50 @@ class FrameModel:
         r -= lam * self.f_dead
         return r, SymBand(ab, self.sym_kl)
 
+    def _mirror_of(self, project):
+        """(perm, sgn) of the compiled kernels' projection, or None if they cannot apply it."""
+        if project is None:
+            return self._no_perm, self._no_sgn
+        if isinstance(project, SymmetricPart) and project.mirror is self._mirror:
+            return self._mirror_arrays
+        return None
+
     def _correct_compiled(self, arc, base, t, h, u, lam, tol, max_iter, project=None):
         """Arc.correct's Newton loop in one compiled call (kernels.correct_band)."""
-        if project is None:
-            perm, sgn = self._no_perm, self._no_sgn
-        elif isinstance(project, SymmetricPart) and project.mirror is self._mirror:
-            perm, sgn = self._mirror_arrays
-        else:
+        mirror = self._mirror_of(project)
+        if mirror is None:
             return NotImplemented
-
-        status, u, lam, ab, neg, logdet, sign, it, first, K = correct_band(
+        out = correct_band(
             self._d0_c, self.L0, self.EA, self.EI, self._edofs_c, self.sym_kl, self._spring_dof_c, self._spring_k_c,
             _FOLDED, self.f_dead, _GROWTH, base.u, float(base.lam), t.u, float(t.lam), float(h), u, lam,
-            arc.w2, float(arc.c2), arc.tw, float(tol), int(max_iter), _FLOOR, perm, sgn)
-        if status == UNTRUSTED:
+            arc.w2, float(arc.c2), arc.tw, float(tol), int(max_iter), _FLOOR, *mirror)
+        if out[0] == UNTRUSTED:
             return NotImplemented  # the Python loop redoes it with pivoted solves where needed
-        arc.factorizations += it
+        arc.factorizations += out[7]
+        return self._point(out)
+
+    def _refine_compiled(self, arc, base, t, a, b, s0, project):
+        """critical._refine_secant's loop in one compiled call (kernels.refine_band): (h, point,
+        bracket indices, refined, split) or NotImplemented (the Python loop then does it)."""
+        mirror = self._mirror_of(project)
+        if mirror is None:
+            return NotImplemented
+        (ha, pa), (hb, pb) = a, b
+        code, h, out, na, nb, refined, facts = refine_band(
+            self._d0_c, self.L0, self.EA, self.EI, self._edofs_c, self.sym_kl, self._spring_dof_c, self._spring_k_c,
+            _FOLDED, self.f_dead, _GROWTH, base.u, float(base.lam), float(base.F.logdet), t.u, float(t.lam),
+            float(s0), float(ha), pa.u, float(pa.lam), pa.neg, float(pa.F.logdet), float(pa.F.sign),
+            float(hb), pb.u, float(pb.lam), pb.neg, float(pb.F.logdet), float(pb.F.sign),
+            arc.w2, float(arc.c2), arc.tw, float(arc.tol), int(arc.max_iter), _FLOOR, *mirror,
+            _BRACKET_ITER, _MAX_REFINE, _SECANT_REL)
+        arc.factorizations += facts
+        if code == FALLBACK:
+            return NotImplemented
+        return h, self._point(out), (na, nb), refined, code == SPLIT
+
+    def _point(self, out) -> Point:
+        """The converged Point of a compiled corrector result (None if it failed)."""
+        status, u, lam, ab, neg, logdet, sign, it, first, K = out
         if status == CONVERGED_UNTRUSTED:  # later solves with this state's K: pivoted (linalg._factor_symband)
             P = _band_lu(_general_band(SymBand(K, self.sym_kl)), self.sym_kl, None)
             F = Factor(P.solve, logdet, False, sign, negative=neg)
@@ -294,6 +323,7 @@ class FrameModel:
             symmetric=self.symmetric,
             tol_scale=tol_scale,
             corrector=self._correct_compiled if self.sym_kl is not None else None,
+            refiner=self._refine_compiled if self.sym_kl is not None else None,
             refine="secant",
         )
 

@@ -262,3 +262,107 @@ def correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead
             return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K
         prev = err
     return bad, u, lam, ab, -1, -np.inf, 0.0, max_iter, first, K
+
+
+REFINED, SPLIT, FALLBACK = 0, 1, 2
+
+
+@njit(cache=True)
+def _det_rel(sign, logdet, ref):
+    return sign * math.exp(min(max(logdet - ref, -700.0), 700.0))
+
+
+@njit(cache=True)
+def refine_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead, growth,
+                base_u, base_lam, ref, tu, tlam, s0, ha, ua, lama, nega, la, sa, hb, ub, lamb, negb, lb, sb,
+                w2, c2, tw, tol, max_iter, floor, perm, sgn, bracket_iter, max_refine, secant_rel):
+    """``critical._refine_secant`` for a frame with dead loads only, every point solved by
+    ``correct_band`` in this one call (the same iteration, tolerances and bracket updates as
+    the Python loop, which stays the reference: see there). Brackets a, b: step parameter
+    h, state, λ, negative pivots, log|det K|, sign of det K; ref: the step base's log|det K|.
+    Returns (code, h, correct_band's result for the point at h, final bracket indices,
+    refined, factorisations). code REFINED: the refined crossing at h; SPLIT: the point at h
+    shows another index (a hidden crossing: the caller splits the bracket there); FALLBACK:
+    an untrusted factor or a corrector failure at the final point, which the Python loop
+    handles (it redoes the refinement)."""
+    n = base_u.shape[0]
+    guess = np.empty(n)
+    fa = abs(_det_rel(sa, la, ref))
+    fb = -abs(_det_rel(sb, lb, ref))
+    side = 0
+    last = np.nan  # the previous secant estimate (NaN: none)
+    hc = np.nan
+    refined = False
+    slow = 0
+    moved = np.inf
+    facts = 0
+    out = correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead, growth, base_u, base_lam,
+                       tu, tlam, 0.0, base_u, base_lam, w2, c2, tw, tol, 0, floor, perm, sgn)  # typed placeholder
+    for _ in range(max_refine):
+        width = hb - ha
+        scale = s0 + 0.5 * (ha + hb)
+        secant = math.isfinite(fb - fa) and fb != fa and slow < 2
+        h = (ha * fb - hb * fa) / (fb - fa) if secant else 0.5 * (ha + hb)
+        h = min(max(h, ha + 1e-3 * width), hb - 1e-3 * width)
+        if width <= tol * scale or (secant and not math.isnan(last) and abs(h - last) <= tol * scale):
+            hc = h
+            refined = True
+            break
+        spread = width if math.isnan(last) or not secant else min(width, abs(h - last))
+        slow = slow + 1 if secant and spread > 0.5 * moved else 0
+        moved = spread if secant else np.inf
+        last = h if secant else np.nan
+        # critical._near: where the corrector fails, step back towards the farther bracket end
+        far = hb if hb - h > h - ha else ha
+        ok = False
+        for k in range(4):
+            if k > 0:
+                h = h + (1e-3, 1e-2, 1e-1)[k - 1] * (far - h)
+            w = (h - ha) / (hb - ha)
+            for i in range(n):
+                guess[i] = (1.0 - w) * ua[i] + w * ub[i]
+            if perm.shape[0]:
+                g2 = guess.copy()
+                for i in range(n):
+                    guess[i] = 0.5 * (g2[i] + sgn[i] * g2[perm[i]])
+            out = correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead, growth, base_u,
+                               base_lam, tu, tlam, h, guess, (1.0 - w) * lama + w * lamb, w2, c2, tw,
+                               max(tol, 1e-3 * spread), bracket_iter, floor, perm, sgn)
+            facts += out[7]
+            if out[0] == UNTRUSTED:
+                return FALLBACK, h, out, nega, negb, False, facts
+            if out[0] != FAILED:
+                ok = True
+                break
+        if not ok:
+            break
+        neg = out[4]
+        if neg != nega and neg != negb:
+            return SPLIT, h, out, nega, negb, False, facts
+        fm = abs(_det_rel(out[6], out[5], ref))
+        if neg == nega:  # critical._illinois, the new point replacing end a
+            ha, ua, lama, la, sa, fa = h, out[1].copy(), out[2], out[5], out[6], fm
+            fb = 0.5 * fb if side == -1 else fb
+            side = -1
+        else:
+            hb, ub, lamb, lb, sb, fb = h, out[1].copy(), out[2], out[5], out[6], -fm
+            fa = 0.5 * fa if side == 1 else fa
+            side = 1
+    if math.isnan(hc):  # the corrector gave up inside the bracket: its secant root
+        fa = abs(_det_rel(sa, la, ref))
+        fb = -abs(_det_rel(sb, lb, ref))
+        hc = (ha * fb - hb * fa) / (fb - fa)
+        refined = hb - ha <= secant_rel * (s0 + hc)
+    w = (hc - ha) / (hb - ha)
+    for i in range(n):
+        guess[i] = (1.0 - w) * ua[i] + w * ub[i]
+    if perm.shape[0]:
+        g2 = guess.copy()
+        for i in range(n):
+            guess[i] = 0.5 * (g2[i] + sgn[i] * g2[perm[i]])
+    out = correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead, growth, base_u, base_lam,
+                       tu, tlam, hc, guess, (1.0 - w) * lama + w * lamb, w2, c2, tw, tol, max_iter, floor, perm, sgn)
+    facts += out[7]
+    if out[0] != CONVERGED and out[0] != CONVERGED_UNTRUSTED:
+        return FALLBACK, hc, out, nega, negb, refined, facts  # the Python loop takes the chord point
+    return REFINED, hc, out, nega, negb, refined, facts
