@@ -22,7 +22,7 @@ from gsgcad.mechanics.continuation import Problem, TraceResult, trace
 from gsgcad.mechanics.corotational import beam, pressure
 from gsgcad.mechanics.critical import _BRACKET_ITER, _MAX_REFINE, _SECANT_REL, SymmetricPart
 from gsgcad.mechanics.kernels import (CONVERGED, CONVERGED_UNTRUSTED, FALLBACK, SPLIT, UNTRUSTED, assemble_band,
-                                      correct_band, ldl_band, refine_band)
+                                      assemble_follower, correct_band, ldl_band, refine_band)
 from gsgcad.mechanics.linalg import _GROWTH, Band, Factor, SymBand, _band_lu, _general_band, band_layout, ldl_factor
 from gsgcad.mechanics.symmetry import mirror_map
 
@@ -131,6 +131,9 @@ class FrameModel:
             self._d0_c = np.ascontiguousarray(self.d0, dtype=float)
             self._spring_dof_c = np.ascontiguousarray(sdof, dtype=np.int64)
             self._spring_k_c = np.ascontiguousarray(self.spring_k, dtype=float)
+            self._q_c = np.ascontiguousarray(self.q, dtype=float)
+            self._fol_dofs_c = np.ascontiguousarray(self.fol_dofs.reshape(-1, 3), dtype=np.int64)
+            self._fol_f_c = np.ascontiguousarray(self.fol_f.reshape(-1, 3), dtype=float)
         self._no_perm, self._no_sgn = np.zeros(0, dtype=np.int64), np.zeros(0)
         self._mirror = mirror_map(case, self.dof)
         if self._mirror is not None:  # the mirror as arrays: mirror(v)[i] = sgn[i]·v[perm[i]]
@@ -141,6 +144,14 @@ class FrameModel:
     @cached_property
     def sc(self) -> _Scatter:
         return _scatter(self.edofs, self.n, self.dense)
+
+    @cached_property
+    def band_sc(self) -> _Scatter:
+        """The band storage's CSC pattern (the compiled follower path's pivot-free index reads it)."""
+        sc = _scatter(self.edofs, self.n, dense=False)
+        if sc.band != (self.band_kl, 3 * self.band_kl + 1):
+            raise AssertionError("band layout of the pattern differs from the compiled assembly's")
+        return sc
 
     @cached_property
     def diag_pos(self) -> np.ndarray:
@@ -182,6 +193,8 @@ class FrameModel:
         """r = f_int(u) − λ f_ext(u) and K = ∂r/∂u."""
         if self.sym_kl is not None:
             return self._assemble_compiled(u, lam)
+        if self.band_kl is not None:
+            return self._assemble_follower(u, lam, True)[:2]
         pe = self.element_dofs(u)
         fe, ke, (_, M1, M2) = beam(self.d0, self.L0, self.EA, self.EI, pe)
         k3 = 6.0 * self.EI / self.L0  # local rotations θ1 = (2M1 − M2)/k3, θ2 = (2M2 − M1)/k3
@@ -217,6 +230,20 @@ class FrameModel:
             return np.full(self.n, np.nan), SymBand(np.zeros_like(ab), self.sym_kl)
         r -= lam * self.f_dead
         return r, SymBand(ab, self.sym_kl)
+
+    def _assemble_follower(self, u: np.ndarray, lam: float, want_k: bool):
+        """(r, K as a Band, f_ext) of a frame with follower loads, compiled (kernels.assemble_follower)."""
+        kl = self.band_kl
+        r, f = np.zeros(self.n), np.zeros(self.n)
+        abT = np.zeros((self.n, 3 * kl + 1) if want_k else (0, 0))
+        ok = assemble_follower(self._d0_c, self.L0, self.EA, self.EI, self._edofs_c, np.ascontiguousarray(u, dtype=float),
+                               float(lam), kl, self._spring_dof_c, self._spring_k_c, _FOLDED, self.f_dead, self._q_c,
+                               self._fol_dofs_c, self._fol_f_c, want_k, r, abT, f)
+        if not ok:  # an element bent through more than a right angle (see assemble)
+            r[:], abT[:] = np.nan, 0.0
+        sc = self.band_sc
+        K = Band(abT.T, kl, sc.indices, sc.indptr, sc.at) if want_k else None
+        return r, K, f
 
     def _mirror_of(self, project):
         """(perm, sgn) of the compiled kernels' projection, or None if they cannot apply it."""
@@ -289,6 +316,8 @@ class FrameModel:
 
     def load(self, u: np.ndarray) -> np.ndarray:
         """f_ext(u): dead loads, follower loads and pressures (per unit load factor)."""
+        if self.sym_kl is None and self.band_kl is not None:
+            return self._assemble_follower(u, 0.0, False)[2]
         f = self.f_dead + self._follower(u)[0]
         if self.q_el.size:
             fq, _ = pressure(self.d0[self.q_el], self.q[self.q_el], self.element_dofs(u)[self.q_el])

@@ -29,80 +29,167 @@ _TWO_PI = 2.0 * math.pi
 
 
 @njit(cache=True)
+def _beam(e, d0, L0, EA, EI, edofs, u, folded, pe, fe, ke):
+    """Element e's end forces into fe (6,) and its tangent into ke (6, 6), from the free-dof
+    vector u (its dofs gathered into pe). Same element as ``corotational.beam`` (see there
+    for the formulas). False if its local rotation exceeds `folded` rad (outside the beam
+    theory)."""
+    for i in range(6):
+        g = edofs[e, i]
+        pe[i] = u[g] if g >= 0 else 0.0
+    du = pe[3] - pe[0]
+    dw = pe[4] - pe[1]
+    dx0, dy0 = d0[e, 0], d0[e, 1]
+    dX = dx0 + du
+    dY = dy0 + dw
+    L = math.hypot(dX, dY)
+    l0 = L0[e]
+    ul = (2.0 * (dx0 * du + dy0 * dw) + du * du + dw * dw) / (L + l0)
+    c = dX / L
+    s = dY / L
+    alpha = math.atan2(dx0 * dY - dy0 * dX, dx0 * dX + dy0 * dY)
+    mean = 0.5 * (pe[2] + pe[5])
+    # the chord rotation nearest the mean nodal rotation: elements may turn past ±180°
+    alpha += _TWO_PI * float(round((mean - alpha) / _TWO_PI))
+    t1 = pe[2] - alpha
+    t2 = pe[5] - alpha
+    ea = EA[e] / l0
+    N = ea * ul
+    k = 2.0 * EI[e] / l0
+    M1 = k * (2.0 * t1 + t2)
+    M2 = k * (t1 + 2.0 * t2)
+    k3 = 3.0 * k  # = 6 EI / L0: local rotations θ1 = (2M1 − M2)/k3, θ2 = (2M2 − M1)/k3
+    if abs(2.0 * M1 - M2) > folded * k3 or abs(2.0 * M2 - M1) > folded * k3:
+        return False
+    zl = (M1 + M2) / L
+    fe[0] = -N * c - zl * s
+    fe[1] = -N * s + zl * c
+    fe[2] = M1
+    fe[3] = N * c + zl * s
+    fe[4] = N * s - zl * c
+    fe[5] = M2
+    rv = (-c, -s, 0.0, c, s, 0.0)
+    zv = (s, -c, 0.0, -s, c, 0.0)
+    b = 6.0 * k / (L * L) + N / L
+    gm = (M1 + M2) / (L * L)
+    kb = 3.0 * k / L
+    for i in range(6):
+        ei = 1.0 if (i == 2 or i == 5) else 0.0
+        for j in range(6):
+            ej = 1.0 if (j == 2 or j == 5) else 0.0
+            # K = EA/L0 r⊗r + (6k/L² + N/L) z⊗z + (M1+M2)/L² (r⊗z + z⊗r)
+            #     − 3k/L (e36⊗z + z⊗e36) + k C,  C = 2(e3e3 + e6e6) + e3e6 + e6e3
+            kij = (ea * rv[i] * rv[j] + b * zv[i] * zv[j] + gm * (rv[i] * zv[j] + zv[i] * rv[j])
+                   - kb * (ei * zv[j] + zv[i] * ej))
+            if ei > 0.0 and ej > 0.0:
+                kij += 2.0 * k if i == j else k
+            ke[i, j] = kij
+    return True
+
+
+@njit(cache=True)
 def assemble_band(d0, L0, EA, EI, edofs, u, kl, spring_dof, spring_k, folded, r, ab):
     """Internal forces (plus springs) into r (n,) and the symmetric tangent into the lower
-    band ab (kl + 1, n); both must be zero on entry. Same element as
-    ``corotational.beam`` (see there for the formulas). Returns False, leaving r and ab
-    partly filled, if some element's local rotation exceeds `folded` rad (outside the
-    beam theory): the caller reports no equilibrium there."""
-    m = L0.shape[0]
+    band ab (kl + 1, n); both must be zero on entry. Returns False, leaving r and ab partly
+    filled, if some element's local rotation exceeds `folded` rad (outside the beam
+    theory): the caller reports no equilibrium there."""
     fe = np.empty(6)
-    rv = np.empty(6)
-    zv = np.empty(6)
     pe = np.empty(6)
-    for e in range(m):
-        for i in range(6):
-            g = edofs[e, i]
-            pe[i] = u[g] if g >= 0 else 0.0
-        du = pe[3] - pe[0]
-        dw = pe[4] - pe[1]
-        dx0, dy0 = d0[e, 0], d0[e, 1]
-        dX = dx0 + du
-        dY = dy0 + dw
-        L = math.hypot(dX, dY)
-        l0 = L0[e]
-        ul = (2.0 * (dx0 * du + dy0 * dw) + du * du + dw * dw) / (L + l0)
-        c = dX / L
-        s = dY / L
-        alpha = math.atan2(dx0 * dY - dy0 * dX, dx0 * dX + dy0 * dY)
-        mean = 0.5 * (pe[2] + pe[5])
-        # the chord rotation nearest the mean nodal rotation: elements may turn past ±180°
-        alpha += _TWO_PI * float(round((mean - alpha) / _TWO_PI))
-        t1 = pe[2] - alpha
-        t2 = pe[5] - alpha
-        ea = EA[e] / l0
-        N = ea * ul
-        k = 2.0 * EI[e] / l0
-        M1 = k * (2.0 * t1 + t2)
-        M2 = k * (t1 + 2.0 * t2)
-        k3 = 3.0 * k  # = 6 EI / L0: local rotations θ1 = (2M1 − M2)/k3, θ2 = (2M2 − M1)/k3
-        if abs(2.0 * M1 - M2) > folded * k3 or abs(2.0 * M2 - M1) > folded * k3:
+    ke = np.empty((6, 6))
+    for e in range(L0.shape[0]):
+        if not _beam(e, d0, L0, EA, EI, edofs, u, folded, pe, fe, ke):
             return False
-        zl = (M1 + M2) / L
-        fe[0] = -N * c - zl * s
-        fe[1] = -N * s + zl * c
-        fe[2] = M1
-        fe[3] = N * c + zl * s
-        fe[4] = N * s - zl * c
-        fe[5] = M2
-        rv[0], rv[1], rv[2], rv[3], rv[4], rv[5] = -c, -s, 0.0, c, s, 0.0
-        zv[0], zv[1], zv[2], zv[3], zv[4], zv[5] = s, -c, 0.0, -s, c, 0.0
-        b = 6.0 * k / (L * L) + N / L
-        gm = (M1 + M2) / (L * L)
-        kb = 3.0 * k / L
         for i in range(6):
             gi = edofs[e, i]
             if gi < 0:
                 continue
             r[gi] += fe[i]
-            ei = 1.0 if (i == 2 or i == 5) else 0.0
             for j in range(6):
                 gj = edofs[e, j]
-                if gj < 0 or gj > gi:
-                    continue
-                ej = 1.0 if (j == 2 or j == 5) else 0.0
-                # K = EA/L0 r⊗r + (6k/L² + N/L) z⊗z + (M1+M2)/L² (r⊗z + z⊗r)
-                #     − 3k/L (e36⊗z + z⊗e36) + k C,  C = 2(e3e3 + e6e6) + e3e6 + e6e3
-                kij = (ea * rv[i] * rv[j] + b * zv[i] * zv[j] + gm * (rv[i] * zv[j] + zv[i] * rv[j])
-                       - kb * (ei * zv[j] + zv[i] * ej))
-                if ei > 0.0 and ej > 0.0:
-                    kij += 2.0 * k if i == j else k
-                ab[gi - gj, gj] += kij
+                if gj >= 0 and gj <= gi:
+                    ab[gi - gj, gj] += ke[i, j]
     for a in range(spring_dof.shape[0]):
         d = spring_dof[a]
         if d >= 0:
             r[d] += spring_k[a] * u[d]
             ab[0, d] += spring_k[a]
+    return True
+
+
+@njit(cache=True)
+def assemble_follower(d0, L0, EA, EI, edofs, u, lam, kl, spring_dof, spring_k, folded, f_dead, q, fol_dofs, fol_f,
+                      want_k, r, abT, f):
+    """A frame with follower loads: r = f_int(u) − λ f_ext(u) into r (n,), f_ext(u) into f
+    (n,) and, if want_k, the (non-symmetric) tangent ∂r/∂u into abT (n, 3·kl + 1), the
+    transpose of LAPACK's general band storage for dgbtrf (``abT[j, 2·kl + i − j] = K[i, j]``,
+    the first kl of each row left for its fill-in); r, f and abT zero on entry.
+    f_ext: dead loads f_dead, element pressures q (force/length, positive to the left of the
+    element's node order; ``corotational.pressure``: resultant q·L on the deformed chord's
+    normal, half to each node, end moments ±q L²/12) and nodal follower loads fol_f (fx, fy,
+    m in the node's rotated frame: R(θ)·(fx, fy), θ its rotation) at the free dofs fol_dofs
+    (k, 3: x, y, r; −1 fixed). The load stiffness −λ ∂f_ext/∂u is part of K. Returns False
+    as ``assemble_band`` does."""
+    n = u.shape[0]
+    fe = np.empty(6)
+    pe = np.empty(6)
+    ke = np.empty((6, 6))
+    d = 2 * kl
+    for e in range(L0.shape[0]):
+        if not _beam(e, d0, L0, EA, EI, edofs, u, folded, pe, fe, ke):
+            return False
+        qe = q[e]
+        if qe != 0.0:
+            dX = d0[e, 0] + pe[3] - pe[0]
+            dY = d0[e, 1] + pe[4] - pe[1]
+            h = 0.5 * qe
+            mom = qe * (dX * dX + dY * dY) / 12.0
+            fq = (-h * dY, h * dX, mom, -h * dY, h * dX, -mom)
+            for i in range(6):
+                gi = edofs[e, i]
+                if gi >= 0:
+                    f[gi] += fq[i]
+            if want_k:
+                # ∂fq/∂p: dX, dY change with the end translations (∂dX/∂p = gx, ∂dY/∂p = gy)
+                gx = (-1.0, 0.0, 0.0, 1.0, 0.0, 0.0)
+                gy = (0.0, -1.0, 0.0, 0.0, 1.0, 0.0)
+                for j in range(6):
+                    dmom = qe / 6.0 * (dX * gx[j] + dY * gy[j])
+                    col = (-h * gy[j], h * gx[j], dmom, -h * gy[j], h * gx[j], -dmom)
+                    for i in range(6):
+                        ke[i, j] -= lam * col[i]
+        for i in range(6):
+            gi = edofs[e, i]
+            if gi < 0:
+                continue
+            r[gi] += fe[i]
+            if want_k:
+                for j in range(6):
+                    gj = edofs[e, j]
+                    if gj >= 0:
+                        abT[gj, d + gi - gj] += ke[i, j]
+    for a in range(spring_dof.shape[0]):
+        g = spring_dof[a]
+        if g >= 0:
+            r[g] += spring_k[a] * u[g]
+            if want_k:
+                abT[g, d] += spring_k[a]
+    for a in range(fol_dofs.shape[0]):
+        gx_, gy_, gr = fol_dofs[a, 0], fol_dofs[a, 1], fol_dofs[a, 2]
+        th = u[gr] if gr >= 0 else 0.0
+        c, s = math.cos(th), math.sin(th)
+        fx = c * fol_f[a, 0] - s * fol_f[a, 1]
+        fy = s * fol_f[a, 0] + c * fol_f[a, 1]
+        for g, v in ((gx_, fx), (gy_, fy), (gr, fol_f[a, 2])):
+            if g >= 0:
+                f[g] += v
+        if want_k and gr >= 0:  # ∂(fx, fy)/∂θ = (−fy, fx)
+            if gx_ >= 0:
+                abT[gr, d + gx_ - gr] -= lam * (-fy)
+            if gy_ >= 0:
+                abT[gr, d + gy_ - gr] -= lam * fx
+    for i in range(n):
+        f[i] += f_dead[i]
+        r[i] -= lam * f[i]
     return True
 
 

@@ -50,3 +50,52 @@ def test_band_ldlt_inertia_det_and_solves_match_dense_linear_algebra():
             X = F.solve(B)
             assert np.allclose(A @ X, B, rtol=0, atol=1e-9 * np.abs(B).max() * np.linalg.cond(A))
     assert len(seen) >= 3  # definite and indefinite tangents were both met
+
+
+def test_compiled_refinement_finds_the_python_loops_critical_points():
+    """kernels.refine_band against critical._refine_secant's Python loop (the model's
+    refiner removed) on the cosine beam's whole trace: the primary path's symmetric states
+    (solved among symmetric states) and the followed branch's asymmetric ones."""
+    import dataclasses
+
+    from gsgcad.mechanics.continuation import trace
+
+    fc = parse_case(cosine_beam(32))
+    problem = FrameModel(fc).problem()
+    assert problem.refiner is not None
+    compiled = trace(problem, max_abs=fc.max_abs)
+    python = trace(dataclasses.replace(problem, refiner=None), max_abs=fc.max_abs)
+    for a, b, least in ((compiled.primary, python.primary, 6), (compiled.followed, python.followed, 2)):
+        assert [c.kind for c in a.critical] == [c.kind for c in b.critical] and len(a.critical) >= least
+        peak = np.max(np.abs(b.lam))
+        for c, d in zip(a.critical, b.critical):
+            assert c.refined and abs(c.lam - d.lam) <= 1e-12 * peak
+            assert np.max(np.abs(c.u - d.u)) <= 1e-9 * np.max(np.abs(d.u))
+
+
+def test_compiled_follower_assembly_equals_the_numpy_path():
+    """kernels.assemble_follower (element pressures, nodal follower loads, their load
+    stiffness; general band storage) against the numpy element, pressure and scatter."""
+    from gsgcad.mechanics.linalg import Band
+
+    rng = np.random.default_rng(5)
+    case = cosine_beam(16)
+    case["load"] = [{"node": 8, "fy": -1.0, "follower": True}, {"node": 4, "fx": 0.3, "fy": -0.2, "m": 0.1,
+                                                               "follower": True}]
+    case["pressure"] = [{"elements": [2, 3, 11], "q": 0.4}]
+    case["springs"] = [{"node": 5, "dof": "r", "k": 7.0}]
+    model = FrameModel(parse_case(case))
+    assert model.sym_kl is None and model.band_kl is not None  # follower loads: the compiled general band
+    for _ in range(4):
+        u = 0.3 * rng.standard_normal(model.n)
+        r1, K1 = model.assemble(u, 0.37)
+        f1 = model.load(u)
+        kl, model.band_kl = model.band_kl, None  # the numpy path of the same model
+        r0, K0 = model.assemble(u, 0.37)
+        f0 = model.load(u)
+        model.band_kl = kl
+        K0 = K0 if isinstance(K0, np.ndarray) else K0.toarray()
+        assert isinstance(K1, Band) and not np.allclose(K0, K0.T)  # the load stiffness is there
+        assert np.max(np.abs(r1 - r0)) <= 1e-12 * np.max(np.abs(r0))
+        assert np.max(np.abs(f1 - f0)) <= 1e-12 * np.max(np.abs(f0))
+        assert np.max(np.abs(K1.toarray() - K0)) <= 1e-12 * np.max(np.abs(K0))
