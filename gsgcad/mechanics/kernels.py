@@ -1,5 +1,7 @@
 """Compiled (numba) inner loops of the frame engine: element evaluation and assembly straight
-into symmetric band storage, and the banded L·D·Lᵀ factorisation with its inertia and solves.
+into symmetric band storage (dead loads) or general band storage (follower loads and
+pressures, a non-symmetric tangent for LAPACK's banded LU), the banded L·D·Lᵀ factorisation
+with its inertia and solves, the Newton corrector and the critical-point refinement loop.
 
 Why compiled: a 32-element arch's whole path takes a few hundred assemblies and
 factorisations of a 93-dof tangent; in numpy each costs ~0.2 ms of call overhead for
@@ -360,6 +362,21 @@ def _det_rel(sign, logdet, ref):
 
 
 @njit(cache=True)
+def _chord(h, ha, ua, lama, hb, ub, lamb, perm, sgn, guess):
+    """critical._on_step's start at step parameter h: the chord between the bracket ends
+    (ha, ua, lama) and (hb, ub, lamb), made mirror-symmetric if perm is not empty, into
+    guess; returns its λ."""
+    w = (h - ha) / (hb - ha)
+    for i in range(guess.shape[0]):
+        guess[i] = (1.0 - w) * ua[i] + w * ub[i]
+    if perm.shape[0]:
+        g = guess.copy()
+        for i in range(guess.shape[0]):
+            guess[i] = 0.5 * (g[i] + sgn[i] * g[perm[i]])
+    return (1.0 - w) * lama + w * lamb
+
+
+@njit(cache=True)
 def refine_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead, growth,
                 base_u, base_lam, ref, tu, tlam, s0, ha, ua, lama, nega, la, sa, hb, ub, lamb, negb, lb, sb,
                 w2, c2, tw, tol, max_iter, floor, perm, sgn, bracket_iter, max_refine, secant_rel):
@@ -383,8 +400,6 @@ def refine_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead,
     slow = 0
     moved = np.inf
     facts = 0
-    out = correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead, growth, base_u, base_lam,
-                       tu, tlam, 0.0, base_u, base_lam, w2, c2, tw, tol, 0, floor, perm, sgn)  # typed placeholder
     for _ in range(max_refine):
         width = hb - ha
         scale = s0 + 0.5 * (ha + hb)
@@ -405,16 +420,10 @@ def refine_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead,
         for k in range(4):
             if k > 0:
                 h = h + (1e-3, 1e-2, 1e-1)[k - 1] * (far - h)
-            w = (h - ha) / (hb - ha)
-            for i in range(n):
-                guess[i] = (1.0 - w) * ua[i] + w * ub[i]
-            if perm.shape[0]:
-                g2 = guess.copy()
-                for i in range(n):
-                    guess[i] = 0.5 * (g2[i] + sgn[i] * g2[perm[i]])
+            lam = _chord(h, ha, ua, lama, hb, ub, lamb, perm, sgn, guess)
             out = correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead, growth, base_u,
-                               base_lam, tu, tlam, h, guess, (1.0 - w) * lama + w * lamb, w2, c2, tw,
-                               max(tol, 1e-3 * spread), bracket_iter, floor, perm, sgn)
+                               base_lam, tu, tlam, h, guess, lam, w2, c2, tw, max(tol, 1e-3 * spread), bracket_iter,
+                               floor, perm, sgn)
             facts += out[7]
             if out[0] == UNTRUSTED:
                 return FALLBACK, h, out, nega, negb, False, facts
@@ -440,15 +449,9 @@ def refine_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead,
         fb = -abs(_det_rel(sb, lb, ref))
         hc = (ha * fb - hb * fa) / (fb - fa)
         refined = hb - ha <= secant_rel * (s0 + hc)
-    w = (hc - ha) / (hb - ha)
-    for i in range(n):
-        guess[i] = (1.0 - w) * ua[i] + w * ub[i]
-    if perm.shape[0]:
-        g2 = guess.copy()
-        for i in range(n):
-            guess[i] = 0.5 * (g2[i] + sgn[i] * g2[perm[i]])
+    lam = _chord(hc, ha, ua, lama, hb, ub, lamb, perm, sgn, guess)
     out = correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead, growth, base_u, base_lam,
-                       tu, tlam, hc, guess, (1.0 - w) * lama + w * lamb, w2, c2, tw, tol, max_iter, floor, perm, sgn)
+                       tu, tlam, hc, guess, lam, w2, c2, tw, tol, max_iter, floor, perm, sgn)
     facts += out[7]
     if out[0] != CONVERGED and out[0] != CONVERGED_UNTRUSTED:
         return FALLBACK, hc, out, nega, negb, refined, facts  # the Python loop takes the chord point
