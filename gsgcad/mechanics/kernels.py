@@ -456,3 +456,33 @@ def refine_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead,
     if out[0] != CONVERGED and out[0] != CONVERGED_UNTRUSTED:
         return FALLBACK, hc, out, nega, negb, refined, facts  # the Python loop takes the chord point
     return REFINED, hc, out, nega, negb, refined, facts
+
+
+@njit(cache=True)
+def band_negative_pivots(ab, kl):
+    """Negative pivots of the LU of K without pivoting (in the given dof order), K in LAPACK's
+    general band storage (``ab[2·kl + i − j, j] = K[i, j]``, left unchanged); −1 if a pivot
+    is exactly zero. Without pivoting there is no fill outside the band. For a non-symmetric
+    K the count is not an inertia, but it changes by one whenever a real eigenvalue crosses
+    zero (see linalg)."""
+    n = ab.shape[1]
+    d = 2 * kl
+    a = np.empty((2 * kl + 1, n))  # a[kl + i − j, j] = K[i, j]
+    for j in range(n):
+        for r in range(2 * kl + 1):
+            a[r, j] = ab[kl + r, j]
+    neg = 0
+    for j in range(n):
+        piv = a[kl, j]
+        if piv == 0.0:
+            return -1
+        if piv < 0.0:
+            neg += 1
+        last = min(n - 1, j + kl)
+        for i in range(j + 1, last + 1):
+            l = a[kl + i - j, j] / piv  # noqa: E741
+            if l == 0.0:
+                continue
+            for k in range(j + 1, last + 1):
+                a[kl + i - k, k] -= l * a[kl + j - k, k]
+    return neg

@@ -8,7 +8,8 @@ path points is how limit points and bifurcations are detected.
 - dense symmetric K: LAPACK Bunch–Kaufman (``dsytrf``), stable and exact in its inertia;
 - sparse (or non-symmetric) K: banded LU (LAPACK dgbtrf) for solves and det; the index,
   needed only at converged points, on demand from SuperLU in the given order without
-  pivoting (the caller numbers its dofs so that this order is banded). For a
+  pivoting (the caller numbers its dofs so that this order is banded; a K assembled as a
+  ``Band`` gets the same pivot-free LU compiled, ``kernels.band_negative_pivots``). For a
   non-symmetric K (follower loads) the negative-pivot count is not an inertia, but it
   still changes by one whenever a real eigenvalue crosses zero, which is what detection
   needs.
@@ -21,7 +22,7 @@ import scipy.sparse as sp
 from scipy.linalg import lapack
 from scipy.sparse.linalg import splu
 
-from gsgcad.mechanics.kernels import ldl_band, ldl_solve
+from gsgcad.mechanics.kernels import band_negative_pivots, ldl_band, ldl_solve
 
 _SUPERLU = {"Equil": False, "SymmetricMode": True}
 
@@ -168,8 +169,8 @@ def factor(K, symmetric: bool = True) -> Factor:
     """Factorise a tangent (dense ndarray, ``Band`` or scipy sparse), choosing the method by its type."""
     if isinstance(K, SymBand):
         return _factor_symband(K)
-    if isinstance(K, Band):
-        return _band_lu(K.ab, K.kl, lambda: _negative_pivots(K.tocsc()))
+    if isinstance(K, Band):  # the index by a compiled pivot-free band LU (SuperLU's, without a CSC copy)
+        return _band_lu(K.ab, K.kl, lambda: band_negative_pivots(K.ab, K.kl))
     if sp.issparse(K):
         return _factor_banded(K)
     if not symmetric:

@@ -99,3 +99,28 @@ def test_compiled_follower_assembly_equals_the_numpy_path():
         assert np.max(np.abs(r1 - r0)) <= 1e-12 * np.max(np.abs(r0))
         assert np.max(np.abs(f1 - f0)) <= 1e-12 * np.max(np.abs(f0))
         assert np.max(np.abs(K1.toarray() - K0)) <= 1e-12 * np.max(np.abs(K0))
+
+
+def test_compiled_band_index_equals_superlus_pivot_free_count():
+    """kernels.band_negative_pivots (the index of a non-symmetric Band tangent) against
+    SuperLU's pivot-free LU in the same order, on states along a follower-pressure path
+    whose index runs up through several crossings."""
+    from pathlib import Path
+
+    from gsgcad.analysis.palm_arch import arch_case
+    from gsgcad.mechanics.continuation import trace
+    from gsgcad.mechanics.kernels import band_negative_pivots
+    from gsgcad.mechanics.linalg import _negative_pivots
+    from gsgcad.spec import load_spec
+
+    spec = load_spec(Path(__file__).resolve().parents[2] / "templates" / "gsg_paper.yaml")
+    fc = parse_case(arch_case(spec, 8, "pressure"))
+    model = FrameModel(fc)
+    path = trace(model.problem(), max_abs=fc.max_abs, switch=False).primary
+    seen = set()
+    for u, lam in zip(path.states, path.lam):
+        K = model.assemble(u, lam)[1]
+        count = band_negative_pivots(K.ab, K.kl)
+        assert count == _negative_pivots(K.tocsc())
+        seen.add(count)
+    assert len(seen) >= 3
