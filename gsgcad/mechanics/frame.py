@@ -20,8 +20,9 @@ from gsgcad.mechanics.arclength import _FLOOR, Point
 from gsgcad.mechanics.case import FrameCase, parse_case
 from gsgcad.mechanics.continuation import Problem, TraceResult, trace
 from gsgcad.mechanics.corotational import beam, pressure
-from gsgcad.mechanics.critical import SymmetricPart
-from gsgcad.mechanics.kernels import CONVERGED, CONVERGED_UNTRUSTED, UNTRUSTED, assemble_band, correct_band, ldl_band
+from gsgcad.mechanics.critical import _BRACKET_ITER, _MAX_REFINE, _SECANT_REL, SymmetricPart
+from gsgcad.mechanics.kernels import (CONVERGED, CONVERGED_UNTRUSTED, FALLBACK, SPLIT, UNTRUSTED, assemble_band,
+                                      assemble_follower, correct_band, ldl_band, refine_band)
 from gsgcad.mechanics.linalg import _GROWTH, Band, Factor, SymBand, _band_lu, _general_band, band_layout, ldl_factor
 from gsgcad.mechanics.symmetry import mirror_map
 
@@ -130,6 +131,9 @@ class FrameModel:
             self._d0_c = np.ascontiguousarray(self.d0, dtype=float)
             self._spring_dof_c = np.ascontiguousarray(sdof, dtype=np.int64)
             self._spring_k_c = np.ascontiguousarray(self.spring_k, dtype=float)
+            self._q_c = np.ascontiguousarray(self.q, dtype=float)
+            self._fol_dofs_c = np.ascontiguousarray(self.fol_dofs.reshape(-1, 3), dtype=np.int64)
+            self._fol_f_c = np.ascontiguousarray(self.fol_f.reshape(-1, 3), dtype=float)
         self._no_perm, self._no_sgn = np.zeros(0, dtype=np.int64), np.zeros(0)
         self._mirror = mirror_map(case, self.dof)
         if self._mirror is not None:  # the mirror as arrays: mirror(v)[i] = sgn[i]·v[perm[i]]
@@ -140,6 +144,14 @@ class FrameModel:
     @cached_property
     def sc(self) -> _Scatter:
         return _scatter(self.edofs, self.n, self.dense)
+
+    @cached_property
+    def band_sc(self) -> _Scatter:
+        """The band storage's CSC pattern (the compiled follower path's pivot-free index reads it)."""
+        sc = _scatter(self.edofs, self.n, dense=False)
+        if sc.band != (self.band_kl, 3 * self.band_kl + 1):
+            raise AssertionError("band layout of the pattern differs from the compiled assembly's")
+        return sc
 
     @cached_property
     def diag_pos(self) -> np.ndarray:
@@ -181,6 +193,8 @@ class FrameModel:
         """r = f_int(u) − λ f_ext(u) and K = ∂r/∂u."""
         if self.sym_kl is not None:
             return self._assemble_compiled(u, lam)
+        if self.band_kl is not None:
+            return self._assemble_follower(u, lam, True)[:2]
         pe = self.element_dofs(u)
         fe, ke, (_, M1, M2) = beam(self.d0, self.L0, self.EA, self.EI, pe)
         k3 = 6.0 * self.EI / self.L0  # local rotations θ1 = (2M1 − M2)/k3, θ2 = (2M2 − M1)/k3
@@ -217,22 +231,64 @@ class FrameModel:
         r -= lam * self.f_dead
         return r, SymBand(ab, self.sym_kl)
 
+    def _assemble_follower(self, u: np.ndarray, lam: float, want_k: bool):
+        """(r, K as a Band, f_ext) of a frame with follower loads, compiled (kernels.assemble_follower)."""
+        kl = self.band_kl
+        r, f = np.zeros(self.n), np.zeros(self.n)
+        abT = np.zeros((self.n, 3 * kl + 1) if want_k else (0, 0))
+        ok = assemble_follower(self._d0_c, self.L0, self.EA, self.EI, self._edofs_c, np.ascontiguousarray(u, dtype=float),
+                               float(lam), kl, self._spring_dof_c, self._spring_k_c, _FOLDED, self.f_dead, self._q_c,
+                               self._fol_dofs_c, self._fol_f_c, want_k, r, abT, f)
+        if not ok:  # an element bent through more than a right angle (see assemble)
+            r[:], abT[:] = np.nan, 0.0
+        sc = self.band_sc
+        K = Band(abT.T, kl, sc.indices, sc.indptr, sc.at) if want_k else None
+        return r, K, f
+
+    def _mirror_of(self, project):
+        """(perm, sgn) of the compiled kernels' projection, or None if they cannot apply it."""
+        if project is None:
+            return self._no_perm, self._no_sgn
+        if isinstance(project, SymmetricPart) and project.mirror is self._mirror:
+            return self._mirror_arrays
+        return None
+
     def _correct_compiled(self, arc, base, t, h, u, lam, tol, max_iter, project=None):
         """Arc.correct's Newton loop in one compiled call (kernels.correct_band)."""
-        if project is None:
-            perm, sgn = self._no_perm, self._no_sgn
-        elif isinstance(project, SymmetricPart) and project.mirror is self._mirror:
-            perm, sgn = self._mirror_arrays
-        else:
+        mirror = self._mirror_of(project)
+        if mirror is None:
             return NotImplemented
-
-        status, u, lam, ab, neg, logdet, sign, it, first, K = correct_band(
+        out = correct_band(
             self._d0_c, self.L0, self.EA, self.EI, self._edofs_c, self.sym_kl, self._spring_dof_c, self._spring_k_c,
             _FOLDED, self.f_dead, _GROWTH, base.u, float(base.lam), t.u, float(t.lam), float(h), u, lam,
-            arc.w2, float(arc.c2), arc.tw, float(tol), int(max_iter), _FLOOR, perm, sgn)
-        if status == UNTRUSTED:
+            arc.w2, float(arc.c2), arc.tw, float(tol), int(max_iter), _FLOOR, *mirror)
+        if out[0] == UNTRUSTED:
             return NotImplemented  # the Python loop redoes it with pivoted solves where needed
-        arc.factorizations += it
+        arc.factorizations += out[7]
+        return self._point(out)
+
+    def _refine_compiled(self, arc, base, t, a, b, s0, project):
+        """critical._refine_secant's loop in one compiled call (kernels.refine_band): (h, point,
+        bracket indices, refined, split) or NotImplemented (the Python loop then does it)."""
+        mirror = self._mirror_of(project)
+        if mirror is None:
+            return NotImplemented
+        (ha, pa), (hb, pb) = a, b
+        code, h, out, na, nb, refined, facts = refine_band(
+            self._d0_c, self.L0, self.EA, self.EI, self._edofs_c, self.sym_kl, self._spring_dof_c, self._spring_k_c,
+            _FOLDED, self.f_dead, _GROWTH, base.u, float(base.lam), float(base.F.logdet), t.u, float(t.lam),
+            float(s0), float(ha), pa.u, float(pa.lam), pa.neg, float(pa.F.logdet), float(pa.F.sign),
+            float(hb), pb.u, float(pb.lam), pb.neg, float(pb.F.logdet), float(pb.F.sign),
+            arc.w2, float(arc.c2), arc.tw, float(arc.tol), int(arc.max_iter), _FLOOR, *mirror,
+            _BRACKET_ITER, _MAX_REFINE, _SECANT_REL)
+        arc.factorizations += facts
+        if code == FALLBACK:
+            return NotImplemented
+        return h, self._point(out), (na, nb), refined, code == SPLIT
+
+    def _point(self, out) -> Point:
+        """The converged Point of a compiled corrector result (None if it failed)."""
+        status, u, lam, ab, neg, logdet, sign, it, first, K = out
         if status == CONVERGED_UNTRUSTED:  # later solves with this state's K: pivoted (linalg._factor_symband)
             P = _band_lu(_general_band(SymBand(K, self.sym_kl)), self.sym_kl, None)
             F = Factor(P.solve, logdet, False, sign, negative=neg)
@@ -260,6 +316,8 @@ class FrameModel:
 
     def load(self, u: np.ndarray) -> np.ndarray:
         """f_ext(u): dead loads, follower loads and pressures (per unit load factor)."""
+        if self.sym_kl is None and self.band_kl is not None:
+            return self._assemble_follower(u, 0.0, False)[2]
         f = self.f_dead + self._follower(u)[0]
         if self.q_el.size:
             fq, _ = pressure(self.d0[self.q_el], self.q[self.q_el], self.element_dofs(u)[self.q_el])
@@ -294,6 +352,7 @@ class FrameModel:
             symmetric=self.symmetric,
             tol_scale=tol_scale,
             corrector=self._correct_compiled if self.sym_kl is not None else None,
+            refiner=self._refine_compiled if self.sym_kl is not None else None,
             refine="secant",
         )
 

@@ -1,5 +1,7 @@
 """Compiled (numba) inner loops of the frame engine: element evaluation and assembly straight
-into symmetric band storage, and the banded L·D·Lᵀ factorisation with its inertia and solves.
+into symmetric band storage (dead loads) or general band storage (follower loads and
+pressures, a non-symmetric tangent for LAPACK's banded LU), the banded L·D·Lᵀ factorisation
+with its inertia and solves, the Newton corrector and the critical-point refinement loop.
 
 Why compiled: a 32-element arch's whole path takes a few hundred assemblies and
 factorisations of a 93-dof tangent; in numpy each costs ~0.2 ms of call overhead for
@@ -29,80 +31,167 @@ _TWO_PI = 2.0 * math.pi
 
 
 @njit(cache=True)
+def _beam(e, d0, L0, EA, EI, edofs, u, folded, pe, fe, ke):
+    """Element e's end forces into fe (6,) and its tangent into ke (6, 6), from the free-dof
+    vector u (its dofs gathered into pe). Same element as ``corotational.beam`` (see there
+    for the formulas). False if its local rotation exceeds `folded` rad (outside the beam
+    theory)."""
+    for i in range(6):
+        g = edofs[e, i]
+        pe[i] = u[g] if g >= 0 else 0.0
+    du = pe[3] - pe[0]
+    dw = pe[4] - pe[1]
+    dx0, dy0 = d0[e, 0], d0[e, 1]
+    dX = dx0 + du
+    dY = dy0 + dw
+    L = math.hypot(dX, dY)
+    l0 = L0[e]
+    ul = (2.0 * (dx0 * du + dy0 * dw) + du * du + dw * dw) / (L + l0)
+    c = dX / L
+    s = dY / L
+    alpha = math.atan2(dx0 * dY - dy0 * dX, dx0 * dX + dy0 * dY)
+    mean = 0.5 * (pe[2] + pe[5])
+    # the chord rotation nearest the mean nodal rotation: elements may turn past ±180°
+    alpha += _TWO_PI * float(round((mean - alpha) / _TWO_PI))
+    t1 = pe[2] - alpha
+    t2 = pe[5] - alpha
+    ea = EA[e] / l0
+    N = ea * ul
+    k = 2.0 * EI[e] / l0
+    M1 = k * (2.0 * t1 + t2)
+    M2 = k * (t1 + 2.0 * t2)
+    k3 = 3.0 * k  # = 6 EI / L0: local rotations θ1 = (2M1 − M2)/k3, θ2 = (2M2 − M1)/k3
+    if abs(2.0 * M1 - M2) > folded * k3 or abs(2.0 * M2 - M1) > folded * k3:
+        return False
+    zl = (M1 + M2) / L
+    fe[0] = -N * c - zl * s
+    fe[1] = -N * s + zl * c
+    fe[2] = M1
+    fe[3] = N * c + zl * s
+    fe[4] = N * s - zl * c
+    fe[5] = M2
+    rv = (-c, -s, 0.0, c, s, 0.0)
+    zv = (s, -c, 0.0, -s, c, 0.0)
+    b = 6.0 * k / (L * L) + N / L
+    gm = (M1 + M2) / (L * L)
+    kb = 3.0 * k / L
+    for i in range(6):
+        ei = 1.0 if (i == 2 or i == 5) else 0.0
+        for j in range(6):
+            ej = 1.0 if (j == 2 or j == 5) else 0.0
+            # K = EA/L0 r⊗r + (6k/L² + N/L) z⊗z + (M1+M2)/L² (r⊗z + z⊗r)
+            #     − 3k/L (e36⊗z + z⊗e36) + k C,  C = 2(e3e3 + e6e6) + e3e6 + e6e3
+            kij = (ea * rv[i] * rv[j] + b * zv[i] * zv[j] + gm * (rv[i] * zv[j] + zv[i] * rv[j])
+                   - kb * (ei * zv[j] + zv[i] * ej))
+            if ei > 0.0 and ej > 0.0:
+                kij += 2.0 * k if i == j else k
+            ke[i, j] = kij
+    return True
+
+
+@njit(cache=True)
 def assemble_band(d0, L0, EA, EI, edofs, u, kl, spring_dof, spring_k, folded, r, ab):
     """Internal forces (plus springs) into r (n,) and the symmetric tangent into the lower
-    band ab (kl + 1, n); both must be zero on entry. Same element as
-    ``corotational.beam`` (see there for the formulas). Returns False, leaving r and ab
-    partly filled, if some element's local rotation exceeds `folded` rad (outside the
-    beam theory): the caller reports no equilibrium there."""
-    m = L0.shape[0]
+    band ab (kl + 1, n); both must be zero on entry. Returns False, leaving r and ab partly
+    filled, if some element's local rotation exceeds `folded` rad (outside the beam
+    theory): the caller reports no equilibrium there."""
     fe = np.empty(6)
-    rv = np.empty(6)
-    zv = np.empty(6)
     pe = np.empty(6)
-    for e in range(m):
-        for i in range(6):
-            g = edofs[e, i]
-            pe[i] = u[g] if g >= 0 else 0.0
-        du = pe[3] - pe[0]
-        dw = pe[4] - pe[1]
-        dx0, dy0 = d0[e, 0], d0[e, 1]
-        dX = dx0 + du
-        dY = dy0 + dw
-        L = math.hypot(dX, dY)
-        l0 = L0[e]
-        ul = (2.0 * (dx0 * du + dy0 * dw) + du * du + dw * dw) / (L + l0)
-        c = dX / L
-        s = dY / L
-        alpha = math.atan2(dx0 * dY - dy0 * dX, dx0 * dX + dy0 * dY)
-        mean = 0.5 * (pe[2] + pe[5])
-        # the chord rotation nearest the mean nodal rotation: elements may turn past ±180°
-        alpha += _TWO_PI * float(round((mean - alpha) / _TWO_PI))
-        t1 = pe[2] - alpha
-        t2 = pe[5] - alpha
-        ea = EA[e] / l0
-        N = ea * ul
-        k = 2.0 * EI[e] / l0
-        M1 = k * (2.0 * t1 + t2)
-        M2 = k * (t1 + 2.0 * t2)
-        k3 = 3.0 * k  # = 6 EI / L0: local rotations θ1 = (2M1 − M2)/k3, θ2 = (2M2 − M1)/k3
-        if abs(2.0 * M1 - M2) > folded * k3 or abs(2.0 * M2 - M1) > folded * k3:
+    ke = np.empty((6, 6))
+    for e in range(L0.shape[0]):
+        if not _beam(e, d0, L0, EA, EI, edofs, u, folded, pe, fe, ke):
             return False
-        zl = (M1 + M2) / L
-        fe[0] = -N * c - zl * s
-        fe[1] = -N * s + zl * c
-        fe[2] = M1
-        fe[3] = N * c + zl * s
-        fe[4] = N * s - zl * c
-        fe[5] = M2
-        rv[0], rv[1], rv[2], rv[3], rv[4], rv[5] = -c, -s, 0.0, c, s, 0.0
-        zv[0], zv[1], zv[2], zv[3], zv[4], zv[5] = s, -c, 0.0, -s, c, 0.0
-        b = 6.0 * k / (L * L) + N / L
-        gm = (M1 + M2) / (L * L)
-        kb = 3.0 * k / L
         for i in range(6):
             gi = edofs[e, i]
             if gi < 0:
                 continue
             r[gi] += fe[i]
-            ei = 1.0 if (i == 2 or i == 5) else 0.0
             for j in range(6):
                 gj = edofs[e, j]
-                if gj < 0 or gj > gi:
-                    continue
-                ej = 1.0 if (j == 2 or j == 5) else 0.0
-                # K = EA/L0 r⊗r + (6k/L² + N/L) z⊗z + (M1+M2)/L² (r⊗z + z⊗r)
-                #     − 3k/L (e36⊗z + z⊗e36) + k C,  C = 2(e3e3 + e6e6) + e3e6 + e6e3
-                kij = (ea * rv[i] * rv[j] + b * zv[i] * zv[j] + gm * (rv[i] * zv[j] + zv[i] * rv[j])
-                       - kb * (ei * zv[j] + zv[i] * ej))
-                if ei > 0.0 and ej > 0.0:
-                    kij += 2.0 * k if i == j else k
-                ab[gi - gj, gj] += kij
+                if gj >= 0 and gj <= gi:
+                    ab[gi - gj, gj] += ke[i, j]
     for a in range(spring_dof.shape[0]):
         d = spring_dof[a]
         if d >= 0:
             r[d] += spring_k[a] * u[d]
             ab[0, d] += spring_k[a]
+    return True
+
+
+@njit(cache=True)
+def assemble_follower(d0, L0, EA, EI, edofs, u, lam, kl, spring_dof, spring_k, folded, f_dead, q, fol_dofs, fol_f,
+                      want_k, r, abT, f):
+    """A frame with follower loads: r = f_int(u) − λ f_ext(u) into r (n,), f_ext(u) into f
+    (n,) and, if want_k, the (non-symmetric) tangent ∂r/∂u into abT (n, 3·kl + 1), the
+    transpose of LAPACK's general band storage for dgbtrf (``abT[j, 2·kl + i − j] = K[i, j]``,
+    the first kl of each row left for its fill-in); r, f and abT zero on entry.
+    f_ext: dead loads f_dead, element pressures q (force/length, positive to the left of the
+    element's node order; ``corotational.pressure``: resultant q·L on the deformed chord's
+    normal, half to each node, end moments ±q L²/12) and nodal follower loads fol_f (fx, fy,
+    m in the node's rotated frame: R(θ)·(fx, fy), θ its rotation) at the free dofs fol_dofs
+    (k, 3: x, y, r; −1 fixed). The load stiffness −λ ∂f_ext/∂u is part of K. Returns False
+    as ``assemble_band`` does."""
+    n = u.shape[0]
+    fe = np.empty(6)
+    pe = np.empty(6)
+    ke = np.empty((6, 6))
+    d = 2 * kl
+    for e in range(L0.shape[0]):
+        if not _beam(e, d0, L0, EA, EI, edofs, u, folded, pe, fe, ke):
+            return False
+        qe = q[e]
+        if qe != 0.0:
+            dX = d0[e, 0] + pe[3] - pe[0]
+            dY = d0[e, 1] + pe[4] - pe[1]
+            h = 0.5 * qe
+            mom = qe * (dX * dX + dY * dY) / 12.0
+            fq = (-h * dY, h * dX, mom, -h * dY, h * dX, -mom)
+            for i in range(6):
+                gi = edofs[e, i]
+                if gi >= 0:
+                    f[gi] += fq[i]
+            if want_k:
+                # ∂fq/∂p: dX, dY change with the end translations (∂dX/∂p = gx, ∂dY/∂p = gy)
+                gx = (-1.0, 0.0, 0.0, 1.0, 0.0, 0.0)
+                gy = (0.0, -1.0, 0.0, 0.0, 1.0, 0.0)
+                for j in range(6):
+                    dmom = qe / 6.0 * (dX * gx[j] + dY * gy[j])
+                    col = (-h * gy[j], h * gx[j], dmom, -h * gy[j], h * gx[j], -dmom)
+                    for i in range(6):
+                        ke[i, j] -= lam * col[i]
+        for i in range(6):
+            gi = edofs[e, i]
+            if gi < 0:
+                continue
+            r[gi] += fe[i]
+            if want_k:
+                for j in range(6):
+                    gj = edofs[e, j]
+                    if gj >= 0:
+                        abT[gj, d + gi - gj] += ke[i, j]
+    for a in range(spring_dof.shape[0]):
+        g = spring_dof[a]
+        if g >= 0:
+            r[g] += spring_k[a] * u[g]
+            if want_k:
+                abT[g, d] += spring_k[a]
+    for a in range(fol_dofs.shape[0]):
+        gx_, gy_, gr = fol_dofs[a, 0], fol_dofs[a, 1], fol_dofs[a, 2]
+        th = u[gr] if gr >= 0 else 0.0
+        c, s = math.cos(th), math.sin(th)
+        fx = c * fol_f[a, 0] - s * fol_f[a, 1]
+        fy = s * fol_f[a, 0] + c * fol_f[a, 1]
+        for g, v in ((gx_, fx), (gy_, fy), (gr, fol_f[a, 2])):
+            if g >= 0:
+                f[g] += v
+        if want_k and gr >= 0:  # ∂(fx, fy)/∂θ = (−fy, fx)
+            if gx_ >= 0:
+                abT[gr, d + gx_ - gr] -= lam * (-fy)
+            if gy_ >= 0:
+                abT[gr, d + gy_ - gr] -= lam * fx
+    for i in range(n):
+        f[i] += f_dead[i]
+        r[i] -= lam * f[i]
     return True
 
 
@@ -262,3 +351,138 @@ def correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead
             return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K
         prev = err
     return bad, u, lam, ab, -1, -np.inf, 0.0, max_iter, first, K
+
+
+REFINED, SPLIT, FALLBACK = 0, 1, 2
+
+
+@njit(cache=True)
+def _det_rel(sign, logdet, ref):
+    return sign * math.exp(min(max(logdet - ref, -700.0), 700.0))
+
+
+@njit(cache=True)
+def _chord(h, ha, ua, lama, hb, ub, lamb, perm, sgn, guess):
+    """critical._on_step's start at step parameter h: the chord between the bracket ends
+    (ha, ua, lama) and (hb, ub, lamb), made mirror-symmetric if perm is not empty, into
+    guess; returns its λ."""
+    w = (h - ha) / (hb - ha)
+    for i in range(guess.shape[0]):
+        guess[i] = (1.0 - w) * ua[i] + w * ub[i]
+    if perm.shape[0]:
+        g = guess.copy()
+        for i in range(guess.shape[0]):
+            guess[i] = 0.5 * (g[i] + sgn[i] * g[perm[i]])
+    return (1.0 - w) * lama + w * lamb
+
+
+@njit(cache=True)
+def refine_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead, growth,
+                base_u, base_lam, ref, tu, tlam, s0, ha, ua, lama, nega, la, sa, hb, ub, lamb, negb, lb, sb,
+                w2, c2, tw, tol, max_iter, floor, perm, sgn, bracket_iter, max_refine, secant_rel):
+    """``critical._refine_secant`` for a frame with dead loads only, every point solved by
+    ``correct_band`` in this one call (the same iteration, tolerances and bracket updates as
+    the Python loop, which stays the reference: see there). Brackets a, b: step parameter
+    h, state, λ, negative pivots, log|det K|, sign of det K; ref: the step base's log|det K|.
+    Returns (code, h, correct_band's result for the point at h, final bracket indices,
+    refined, factorisations). code REFINED: the refined crossing at h; SPLIT: the point at h
+    shows another index (a hidden crossing: the caller splits the bracket there); FALLBACK:
+    an untrusted factor or a corrector failure at the final point, which the Python loop
+    handles (it redoes the refinement)."""
+    n = base_u.shape[0]
+    guess = np.empty(n)
+    fa = abs(_det_rel(sa, la, ref))
+    fb = -abs(_det_rel(sb, lb, ref))
+    side = 0
+    last = np.nan  # the previous secant estimate (NaN: none)
+    hc = np.nan
+    refined = False
+    slow = 0
+    moved = np.inf
+    facts = 0
+    for _ in range(max_refine):
+        width = hb - ha
+        scale = s0 + 0.5 * (ha + hb)
+        secant = math.isfinite(fb - fa) and fb != fa and slow < 2
+        h = (ha * fb - hb * fa) / (fb - fa) if secant else 0.5 * (ha + hb)
+        h = min(max(h, ha + 1e-3 * width), hb - 1e-3 * width)
+        if width <= tol * scale or (secant and not math.isnan(last) and abs(h - last) <= tol * scale):
+            hc = h
+            refined = True
+            break
+        spread = width if math.isnan(last) or not secant else min(width, abs(h - last))
+        slow = slow + 1 if secant and spread > 0.5 * moved else 0
+        moved = spread if secant else np.inf
+        last = h if secant else np.nan
+        # critical._near: where the corrector fails, step back towards the farther bracket end
+        far = hb if hb - h > h - ha else ha
+        ok = False
+        for k in range(4):
+            if k > 0:
+                h = h + (1e-3, 1e-2, 1e-1)[k - 1] * (far - h)
+            lam = _chord(h, ha, ua, lama, hb, ub, lamb, perm, sgn, guess)
+            out = correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead, growth, base_u,
+                               base_lam, tu, tlam, h, guess, lam, w2, c2, tw, max(tol, 1e-3 * spread), bracket_iter,
+                               floor, perm, sgn)
+            facts += out[7]
+            if out[0] == UNTRUSTED:
+                return FALLBACK, h, out, nega, negb, False, facts
+            if out[0] != FAILED:
+                ok = True
+                break
+        if not ok:
+            break
+        neg = out[4]
+        if neg != nega and neg != negb:
+            return SPLIT, h, out, nega, negb, False, facts
+        fm = abs(_det_rel(out[6], out[5], ref))
+        if neg == nega:  # critical._illinois, the new point replacing end a
+            ha, ua, lama, la, sa, fa = h, out[1].copy(), out[2], out[5], out[6], fm
+            fb = 0.5 * fb if side == -1 else fb
+            side = -1
+        else:
+            hb, ub, lamb, lb, sb, fb = h, out[1].copy(), out[2], out[5], out[6], -fm
+            fa = 0.5 * fa if side == 1 else fa
+            side = 1
+    if math.isnan(hc):  # the corrector gave up inside the bracket: its secant root
+        fa = abs(_det_rel(sa, la, ref))
+        fb = -abs(_det_rel(sb, lb, ref))
+        hc = (ha * fb - hb * fa) / (fb - fa)
+        refined = hb - ha <= secant_rel * (s0 + hc)
+    lam = _chord(hc, ha, ua, lama, hb, ub, lamb, perm, sgn, guess)
+    out = correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead, growth, base_u, base_lam,
+                       tu, tlam, hc, guess, lam, w2, c2, tw, tol, max_iter, floor, perm, sgn)
+    facts += out[7]
+    if out[0] != CONVERGED and out[0] != CONVERGED_UNTRUSTED:
+        return FALLBACK, hc, out, nega, negb, refined, facts  # the Python loop takes the chord point
+    return REFINED, hc, out, nega, negb, refined, facts
+
+
+@njit(cache=True)
+def band_negative_pivots(ab, kl):
+    """Negative pivots of the LU of K without pivoting (in the given dof order), K in LAPACK's
+    general band storage (``ab[2·kl + i − j, j] = K[i, j]``, left unchanged); −1 if a pivot
+    is exactly zero. Without pivoting there is no fill outside the band. For a non-symmetric
+    K the count is not an inertia, but it changes by one whenever a real eigenvalue crosses
+    zero (see linalg)."""
+    n = ab.shape[1]
+    d = 2 * kl
+    a = np.empty((2 * kl + 1, n))  # a[kl + i − j, j] = K[i, j]
+    for j in range(n):
+        for r in range(2 * kl + 1):
+            a[r, j] = ab[kl + r, j]
+    neg = 0
+    for j in range(n):
+        piv = a[kl, j]
+        if piv == 0.0:
+            return -1
+        if piv < 0.0:
+            neg += 1
+        last = min(n - 1, j + kl)
+        for i in range(j + 1, last + 1):
+            l = a[kl + i - j, j] / piv  # noqa: E741
+            if l == 0.0:
+                continue
+            for k in range(j + 1, last + 1):
+                a[kl + i - k, k] -= l * a[kl + j - k, k]
+    return neg
