@@ -48,6 +48,7 @@ NEAR_ZERO = 0.03      # switch spheres when F falls below this fraction of F_ope
 ERROR_METRICS = ("opening_force_N", "F_min_N", "opening_pressure_kPa", "closing_pressure_kPa", "finger_opening_deg")
 PRESSURE_CHANGE = 0.1  # largest pressure change per step, of the largest pressure so far
 RISE = 0.1            # a monostable pressure path stops once p has risen this much of its drop past its minimum
+PAST_PEAK = 0.9       # without the closing pressure, the path stops once p has fallen to this fraction of its maximum
 RICHARDSON_ORDER = 1  # assumed with two resolutions: measured 0.65 (F_min) to 3.6 (F_open)
 ORDER_MIN, ORDER_MAX = 0.5, 4.0  # a measured order is clipped to these
 
@@ -174,11 +175,12 @@ def _open_rotation(F: np.ndarray, rot: np.ndarray) -> float | None:
     return None
 
 
-def pressure_path(model: PalmModel, max_displacement: float) -> dict:
+def pressure_path(model: PalmModel, max_displacement: float, closing: bool = True) -> dict:
     """Chamber pressure (kPa) against apex d (mm) by arc-length continuation (started with the apex
     displacement prescribed), past the opening pressure and the snap to the closing pressure: until
     the pressure, past its minimum, is back at zero (the open state of a bistable palm) or has risen
-    RISE of its drop (a monostable one), or the apex has travelled `max_displacement`."""
+    RISE of its drop (a monostable one), or the apex has travelled `max_displacement`. With
+    `closing` False, only until the pressure has fallen to PAST_PEAK of its maximum."""
     apex = model.dof([model.palm.apex], AXIAL)
     items = [model.solid, model.pressure]
     load = PressureLoad(model.pressure)
@@ -192,6 +194,8 @@ def pressure_path(model: PalmModel, max_displacement: float) -> dict:
         p = path.column("p")
         if path.column("d")[-1] >= max_displacement:
             return True
+        if not closing:
+            return p[-1] < PAST_PEAK * p.max()
         top = int(np.argmax(p))
         low = top + int(np.argmin(p[top:]))
         if low == len(p) - 1:
@@ -221,7 +225,13 @@ def _run(spec, law, resolution, radius, max_displacement, rim) -> dict:
     t0 = time.perf_counter()
     mesh = palm_mesh(spec, resolution, rim)
     centre = palm_centre_path(palm_model(mesh, law, radius), radius, max_displacement)
-    pres = pressure_path(palm_model(mesh, law, None), max_displacement)
+    try:
+        pres = pressure_path(palm_model(mesh, law, None), max_displacement)
+    except AnalysisError as e:
+        # past the snap the path may fold too sharply to follow (thick deep domes, large palms): the
+        # opening pressure is still had from the path up to just past it, the closing pressure not
+        pres = pressure_path(palm_model(mesh, law, None), max_displacement, closing=False)
+        pres["closing_failed"] = str(e)
     answer = path_answer(centre["d_mm"], centre["F_N"])
     if answer is None:
         raise AnalysisError(f"reference palm-centre path (indenter radius {radius:g} mm, resolution "
@@ -236,7 +246,7 @@ def _run(spec, law, resolution, radius, max_displacement, rim) -> dict:
     low = [c for c in answer["limit_points"] if c["kind"] == "min"]
     m["F_min_N"] = low[0]["load_factor"] if low else None
     m["opening_pressure_kPa"] = pressure_metrics(answer_p)["opening_pressure_kPa"]
-    m["closing_pressure_kPa"] = _closing_pressure(pres["p_kPa"])
+    m["closing_pressure_kPa"] = None if "closing_failed" in pres else _closing_pressure(pres["p_kPa"])
     m["finger_opening_deg"] = _open_rotation(centre["F_N"], centre["rim_rot"])
     return {"metrics": m, "centre": centre, "pressure": pres, "wall_time_s": time.perf_counter() - t0}
 
@@ -310,6 +320,8 @@ def reference_palm(spec: GripperSpec, *, indenter_radius: float | None = None, r
             "elements": runs[0]["centre"]["elements"],
             "resolution": resolution,
             "rim": rim,
+            "closing_pressure": ("not traced: " + runs[0]["pressure"]["closing_failed"]
+                                 if "closing_failed" in runs[0]["pressure"] else "traced"),
             "wall_time_s": sum(run["wall_time_s"] for run in runs),
             "estimated_rel_error": max(e for e in errors.values() if e is not None),
             "rel_error_by_metric": errors,

@@ -54,3 +54,28 @@ def test_closing_pressure_is_the_refined_minimum_past_the_opening_pressure():
     assert reference._closing_pressure(p) == pytest.approx(-0.5, abs=1e-12)
     assert reference._closing_pressure(p[:-2]) is None
     assert reference._closing_pressure(np.concatenate([[0.0, 2.0, 1.0], trough + 0.6])) is None
+
+
+def test_a_pressure_path_that_cannot_reach_the_closing_pressure_keeps_the_opening_one(monkeypatch, templates):
+    import numpy as np
+
+    d = np.linspace(0.0, 10.0, 41)
+    centre = {"d_mm": d, "F_N": np.sin(d), "stroke_mm": d, "rim_rot": 0.1 * d, "elements": 1}
+    short = {"d_mm": d[:9], "p_kPa": 2.0 * np.sin(d[:9]), "elements": 1}
+    asked = []
+
+    def pressure(model, reach, closing=True):
+        asked.append(closing)
+        if closing:
+            raise AnalysisError("pressure path: no equilibrium beyond arc length 72 mm (the path turns too sharply)")
+        return dict(short)
+
+    monkeypatch.setattr(reference, "palm_mesh", lambda *a: None)
+    monkeypatch.setattr(reference, "palm_model", lambda *a: None)
+    monkeypatch.setattr(reference, "palm_centre_path", lambda *a: centre)
+    monkeypatch.setattr(reference, "pressure_path", pressure)
+    run = reference._run(templates["gsg_paper"], None, 2, 1.0, 10.0, "wall")
+    assert asked == [True, False]
+    assert run["metrics"]["closing_pressure_kPa"] is None
+    assert run["metrics"]["opening_pressure_kPa"] == pytest.approx(2.0, rel=1e-2)  # the peak of 2 sin d
+    assert "turns too sharply" in run["pressure"]["closing_failed"]
