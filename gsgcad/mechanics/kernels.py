@@ -271,6 +271,36 @@ CONVERGED, FAILED, UNTRUSTED, CONVERGED_UNTRUSTED = 0, 1, 2, 3
 
 
 @njit(cache=True)
+def arc_update(x, u, lam, base_u, base_lam, wt, tw, ctl, sc, h):
+    """One Newton update on the arc-length hyperplane from the two solves x[:, 0] = K⁻¹(−r) and
+    x[:, 1] = K⁻¹f: u is updated in place; returns (λ, the update's weighted size)."""
+    n = u.shape[0]
+    g = ctl * (lam - base_lam) - h
+    wa = 0.0
+    wb = 0.0
+    for i in range(n):
+        g += wt[i] * (u[i] - base_u[i])
+        wa += wt[i] * x[i, 0]
+        wb += wt[i] * x[i, 1]
+    dlam = -(g + wa) / (wb + ctl)
+    err = sc * abs(dlam)
+    for i in range(n):
+        du = x[i, 0] + dlam * x[i, 1]
+        u[i] += du
+        e = abs(tw[i] * du)
+        err = e if not e <= err else err  # NaN propagates, as np.max would
+    return lam + dlam, err
+
+
+@njit(cache=True)
+def converged(err, prev, it, tol, floor):
+    """Newton's stop: the update is below tol, or the contraction says what is left is (the error
+    left is at most err·ρ/(1 − ρ), arclength._remaining), or it stalls at round-off."""
+    rho = err / prev if it > 1 else np.inf
+    return err <= tol or (rho <= 0.5 and err * rho / (1.0 - rho) <= tol) or (err <= floor * tol and err > 0.25 * prev)
+
+
+@njit(cache=True)
 def correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead, growth,
                  base_u, base_lam, tu, tlam, h, u0, lam0, w2, c2, tw, tol, max_iter, floor, perm, sgn):
     """``arclength.Arc.correct`` for a frame with dead loads only, every Newton iteration
@@ -325,27 +355,12 @@ def correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead
             for i in range(n):
                 x[i, 0] = 0.5 * (y[i, 0] + sgn[i] * y[perm[i], 0])
                 x[i, 1] = 0.5 * (y[i, 1] + sgn[i] * y[perm[i], 1])
-        g = ctl * (lam - base_lam) - h
-        wa = 0.0
-        wb = 0.0
-        for i in range(n):
-            g += wt[i] * (u[i] - base_u[i])
-            wa += wt[i] * x[i, 0]
-            wb += wt[i] * x[i, 1]
-        dlam = -(g + wa) / (wb + ctl)
-        err = sc * abs(dlam)
-        for i in range(n):
-            du = x[i, 0] + dlam * x[i, 1]
-            u[i] += du
-            e = abs(tw[i] * du)
-            err = e if not e <= err else err  # NaN propagates, as np.max would
-        lam += dlam
+        lam, err = arc_update(x, u, lam, base_u, base_lam, wt, tw, ctl, sc, h)
         if not math.isfinite(err):
             return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K
         if it == 1:
             first = err
-        rho = err / prev if it > 1 else np.inf  # contraction: the error left is at most err·ρ/(1 − ρ) (arclength._remaining)
-        if err <= tol or (rho <= 0.5 and err * rho / (1.0 - rho) <= tol) or (err <= floor * tol and err > 0.25 * prev):
+        if converged(err, prev, it, tol, floor):
             return (CONVERGED_UNTRUSTED if untrusted else CONVERGED), u, lam, ab, neg, logdet, sign, it, first, K
         if it > 2 and err > prev:
             return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K

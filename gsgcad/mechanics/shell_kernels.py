@@ -38,7 +38,8 @@ import math
 import numpy as np
 from numba import njit
 
-from gsgcad.mechanics.kernels import CONVERGED, CONVERGED_UNTRUSTED, FAILED, UNTRUSTED, ldl_band, ldl_solve
+from gsgcad.mechanics.kernels import (CONVERGED, CONVERGED_UNTRUSTED, FAILED, UNTRUSTED, arc_update, converged,
+                                     ldl_band, ldl_solve)
 
 _TWO_PI = 2.0 * math.pi
 _AY = np.array([[0, 2], [1, 2], [3, 4]] * 2)  # y entries of each nodal dof: u_r (a1, rho), u_z (a2), beta (psi, kap)
@@ -281,27 +282,12 @@ def correct_band(r0, z0, L0, R0, phi0, cmat, t, yeoh, p, edofs, dead, springs, k
             rhs[i, 0] = -r[i]
             rhs[i, 1] = f[i]
         x = ldl_solve(ab, kl, rhs)
-        g = ctl * (lam - base_lam) - h
-        wa = 0.0
-        wb = 0.0
-        for i in range(n):
-            g += wt[i] * (u[i] - base_u[i])
-            wa += wt[i] * x[i, 0]
-            wb += wt[i] * x[i, 1]
-        dlam = -(g + wa) / (wb + ctl)
-        err = sc * abs(dlam)
-        for i in range(n):
-            du = x[i, 0] + dlam * x[i, 1]
-            u[i] += du
-            e = abs(tw[i] * du)
-            err = e if not e <= err else err  # NaN propagates, as np.max would
-        lam += dlam
+        lam, err = arc_update(x, u, lam, base_u, base_lam, wt, tw, ctl, sc, h)
         if not math.isfinite(err):
             return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K, f
         if it == 1:
             first = err
-        rho = err / prev if it > 1 else np.inf
-        if err <= tol or (rho <= 0.5 and err * rho / (1.0 - rho) <= tol) or (err <= floor * tol and err > 0.25 * prev):
+        if converged(err, prev, it, tol, floor):
             return (CONVERGED_UNTRUSTED if untrusted else CONVERGED), u, lam, ab, neg, logdet, sign, it, first, K, f
         if it > 2 and err > prev:
             return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K, f
