@@ -16,3 +16,6 @@ targets:
 objective: {minimize: opening_force_N}
 limits: {min_wall: 0.8, max_diameter: 60.0}
 robust: {palm.wall_thickness: 0.1, E_rel: 0.1}
+# the targets must hold at the shell level (model-form error 0.036; the arch's 0.94: its stroke is
+# 5 mm longer, its forces a third of the shell's): the arch solve's values corrected to it (space mapping)
+verify: {level: shell}

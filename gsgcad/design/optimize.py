@@ -21,6 +21,11 @@
    AnalysisError naming the target and by how much at the best design found (exit 3). A grasp that
    the verification finds refused (the object does not pass the open fingers) moves the bound on
    the finger opening by the verified minus the solve's opening instead (a cliff, not an offset).
+   With `verify: {level: shell}` the verification is the shell level's (`_shell_analysed`) and
+   each target's correction a factor, shell over arch value (`_correct`: first order in the
+   variables from the second round, by Broyden's update; an offset for a metric that changes
+   sign between the levels). A target the shell level does not give (the palm is not bistable
+   there) gets no correction: it stays missed and the run ends with exit 3 naming it.
 """
 
 from __future__ import annotations
@@ -40,7 +45,9 @@ from gsgcad.design.arch_casadi import layout
 from gsgcad.design.gp_start import gp_start
 from gsgcad.design.run import WALLS, Run, apply, spec_value
 from gsgcad.design.grasp_model import FIT_SPAN, HOLD_METRICS, fit, split
-from gsgcad.design.sand import FORCE_LIKE, OPEN_BIAS, Sand, SolveResult, corners, grasped, needed, spread, swapped
+from gsgcad.design.sand import (FORCE_LIKE, OPEN_BIAS, SCALE, SLOPE, Sand, SolveResult, corner_bias, corner_scale,
+                                corner_slope, corners,
+                                grasped, needed, spread, swapped)
 from gsgcad.design.warm import finger_drive as model_finger_drive, guess_metrics, warm_start
 from gsgcad.errors import AnalysisError, InputError
 from gsgcad.mechanics import analyze_frame
@@ -84,6 +91,9 @@ class Outcome:
     rounds: list[tuple[int, SolveResult]] = field(default_factory=list)
     wall_time_s: float = 0.0
     gp: dict | None = None
+    # per verification round: {"round", "model" (the solve's arch values), "verified", "bias"
+    # ({"factor", "shift"} of every target: the correction this round's solve used), "verify_time_s"}
+    mapping: list[dict] = field(default_factory=list)
 
 
 def _guesses(run: Run, spec: GripperSpec, lay) -> dict:
@@ -164,8 +174,30 @@ def _analysed(spec: GripperSpec, tol: float, pressure: bool, energy: bool = Fals
     return replace(r, metrics=r.metrics | pm, pressure=traced.get(r.resolution, b)), model
 
 
+def _shell_analysed(spec: GripperSpec, tol: float, pressure: bool, energy: bool = False) -> tuple[LevelRun, dict]:
+    """The shell level's palm-centre (and pressure) paths refined from 16 elements (8 resolve the
+    snap too coarsely to compare) until their discretisation error (Richardson over the forces,
+    with `energy` the energy barrier, with `pressure` the pressures) is half of `tol`, or at the
+    finest resolution, and the model record (DESIGN.md §5) with the shell's model-form error."""
+    form = level_errors()["shell"]
+    keys = FORCE_KEYS + (("energy_barrier_mJ",) if energy else ()) + (PRESSURE_KEYS if pressure else ())
+    prev, r, disc = None, None, math.inf
+    for n in (n for n in RESOLUTIONS["shell"] if n >= 16):
+        prev, r = r, run_level(spec, "shell", n, pressure=pressure)
+        if prev is not None:
+            disc = richardson(prev.metrics, r.metrics, keys)
+            if disc <= VERIFY_FRACTION * tol:
+                break
+    known = lambda v: v if math.isfinite(v) else None  # noqa: E731 - JSON has no infinity
+    return r, {"level": "shell", "resolution": r.resolution, "estimated_rel_error": known(disc + form["rel_error"]),
+               "tolerance": tol, "tolerance_met": disc + form["rel_error"] <= tol,
+               "discretisation_rel_error": known(disc), "model_form_rel_error": known(form["rel_error"]),
+               "model_form_source": form["source"], "compared_with_resolution": prev.resolution,
+               "wall_time_s": r.wall_time_s + prev.wall_time_s}
+
+
 def verify(run: Run, spec: GripperSpec, values: dict[str, float]) -> Verified:
-    """Full-path analysis of the design and of every corner of its robust box (E_rel applied by
+    """Full-path analysis (at the run's `verify.level`) of the design and of every corner of its robust box (E_rel applied by
     scaling the force-like metrics, and the grasp's elastic drive terms: exact for this
     linear-elastic model), and the analysis's grasp of every object a target names."""
     tol = run.model.solver.verify_tolerance
@@ -176,7 +208,7 @@ def verify(run: Run, spec: GripperSpec, values: dict[str, float]) -> Verified:
     nominal = None
     for off in [{}] + [c for c in corners(run) if c]:
         s = spec if not off else apply(spec, {p: values[p] + d for p, d in off.items()}, "robust corner")
-        r, model = _analysed(s, tol, pressure, energy)
+        r, model = (_shell_analysed if run.model.verify.level == "shell" else _analysed)(s, tol, pressure, energy)
         runs.append(r)
         models.append(model)
         err = max(err, model["discretisation_rel_error"] or 0.0)
@@ -267,6 +299,8 @@ def optimize(run: Run) -> Outcome:
     bias: dict = {}  # target -> correction (verified − model), (target, corner) -> a corner's own
     first: dict[str, str] = {}
     rounds: list[tuple[int, SolveResult]] = []
+    mapping: list[dict] = []
+    seen = {} if run.model.verify.level == "shell" else None  # the factors' history (`_correct`)
     cache: list[Sand] = []
     if corners(run) != [{}]:
         # the nominal design first: the box's corners are traced (and followed) from a design
@@ -279,19 +313,25 @@ def optimize(run: Run) -> Outcome:
             spec = apply(run.base, values)
         except InputError as e:
             raise AnalysisError(f"the local solve ended on a design that breaks a spec rule: {e}") from None
+        tv = time.perf_counter()
         opt = verify(run, spec, values)
         missed = misses(run, opt)
+        # a grasp's model value at the optimum is its trace's (the solve's closure was the step's start)
+        model = {} if res is None else res.metrics | guess_metrics(guesses, lay)
+        mapping.append({"round": rnd, "verify_time_s": time.perf_counter() - tv,
+                        "model": {k: model.get(k) for k in run.targets},
+                        "verified": {k: opt.metrics.get(k) for k in run.targets},
+                        "correction": {k: {"factor": float(corner_scale(bias, k, 0) + corner_slope(bias, k, 0, len(x)) @ x),
+                                           "shift": corner_bias(bias, k, 0)} for k in run.targets}})
         if not missed:
-            return Outcome(run, spec, baseline, opt, x_start, values, rounds, time.perf_counter() - t0, gp)
+            return Outcome(run, spec, baseline, opt, x_start, values, rounds, time.perf_counter() - t0, gp, mapping)
         if res is None or any(v > 1e-6 for v in res.violations.values()):
             break  # the arch model itself cannot meet them (or no step helped): a bias will not help
-        # a grasp's model value at the optimum is its trace's (the solve's closure was the step's start)
-        model = res.metrics | guess_metrics(guesses, lay)
         for name in run.targets:
             if name in model and opt.metrics.get(name) is not None:
                 if split(name)[0] in HOLD_METRICS and opt.metrics[name] == 0.0 < model[name]:
                     continue  # refused there (the opening bias below moves it), not a smooth offset
-                bias[name] = opt.metrics[name] - model[name]
+                _correct(bias, name, opt.metrics[name], model[name], x, seen)
         # and each corner's own (same corner order in the solve and the verification)
         if at_corners and len(res.corner_metrics) == len(opt.corners):
             for ci in range(1, len(opt.corners)):
@@ -299,10 +339,38 @@ def optimize(run: Run) -> Outcome:
                 for name in run.targets:
                     v = opt.corners[ci].get(name)
                     if name in cm and v is not None and not (split(name)[0] in HOLD_METRICS and v == 0.0 < cm[name]):
-                        bias[(name, ci)] = v - cm[name]
+                        _correct(bias, (name, ci), v, cm[name], x, seen)
         if grasped(run) and opt.metrics.get("finger_opening_deg") and "finger_opening_deg" in model:
             bias[OPEN_BIAS] = math.radians(opt.metrics["finger_opening_deg"] - model["finger_opening_deg"])
-    raise AnalysisError(f"{run.source}: targets cannot be met: " + "; ".join(missed))
+    level = f" at the {run.model.verify.level} level" if run.model.verify.level != "arch" else ""
+    raise AnalysisError(f"{run.source}: targets cannot be met{level}: " + "; ".join(missed))
+
+
+def _correct(bias: dict, key, verified: float, model: float, x: np.ndarray, seen: dict | None) -> None:
+    """Set the next solve's correction of one target (key: its name, or (name, corner index)) so
+    the solve's value at design x is the verified one: the offset verified − model, or, given
+    `seen` (a verification at another level, whose values are about a multiple of the arch's),
+    the factor verified / model, unless the two differ in sign (a metric that crosses zero there,
+    as a closing pressure may: a factor would flip its bound). The factor varies over the designs
+    (the shell's forces are 2.3 times the arch's at a 1.25 mm wall, 3.2 times at 0.82 mm): past
+    the first round it is first order, c(x) = c + g·(x − x_k), g by Broyden's update from the
+    factors of the rounds before (`seen`: key -> (x, factor, g), updated here); a zeroth-order
+    factor converges only linearly (a fifth of the shortfall per round there)."""
+    factor_key, slope_key = ((key, k) if isinstance(key, str) else (*key, k) for k in (SCALE, SLOPE))
+    if seen is None or verified * model <= 0:
+        for k in (factor_key, slope_key):
+            bias.pop(k, None)
+        bias[key] = verified - model
+        return
+    c = verified / model
+    g = np.zeros(len(x))
+    if key in seen:
+        x0, c0, g0 = seen[key]
+        dx = x - x0
+        if dx @ dx > 0:
+            g = g0 + (c - c0 - g0 @ dx) * dx / (dx @ dx)
+    seen[key] = (x, c, g)
+    bias[factor_key], bias[slope_key], bias[key] = c - g @ x, g, 0.0
 
 
 def _local(run, lay, guesses, first, x, bias, rnd, rounds, cache, robust=True):

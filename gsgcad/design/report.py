@@ -26,7 +26,7 @@ from gsgcad.spec import spec_to_dict  # noqa: E402
 def write_outputs(out: Outcome, folder: Path) -> None:
     folder = Path(folder)
     (folder / "optimized.yaml").write_text(
-        f"# gsgcad optimize {out.run.source}: verified at the arch level (see report.md)\n"
+        f"# gsgcad optimize {out.run.source}: verified at the {out.run.model.verify.level} level (see report.md)\n"
         + yaml.safe_dump(spec_to_dict(out.spec), sort_keys=False), encoding="utf-8")
     _history(out, folder / "history.csv")
     _curves(out, folder / "curves.png")
@@ -57,7 +57,7 @@ def _curves(out: Outcome, path: Path) -> None:
     ax.axhline(0.0, color="k", lw=0.5)
     ax.set_xlabel("palm-centre travel towards the open state, mm")
     ax.set_ylabel("force, N")
-    ax.set_title("palm-centre path, arch level")
+    ax.set_title(f"palm-centre path, {out.optimum.models[0]['level']} level")
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path)
@@ -94,6 +94,23 @@ def target_rows(out: Outcome) -> list[tuple]:
     return rows
 
 
+def _mapping(out: Outcome) -> list[str]:
+    """The space-mapping rounds: each target's arch value in the solve, the correction the solve
+    applied to it and the value verified at the other level, and the time the verifications took."""
+    level = out.optimum.models[0]["level"]
+    L = ["", f"## Space mapping (the arch solve corrected to the {level} level)", "",
+         f"Each round solves at the arch level with every target's value corrected (times the factor, plus "
+         f"the shift) so it equals the {level} level's at the last round's design, then verifies there.", "",
+         f"| round | target | arch value (solve) | factor | shift | {level} value |", "|---|---|---|---|---|---|"]
+    for r in out.mapping:
+        for k, c in r["correction"].items():
+            L.append(f"| {r['round']} | `{k}` | {value_text(r['model'].get(k))} | {c['factor']:.4g} | "
+                     f"{value_text(c['shift'])} | {value_text(r['verified'].get(k))} |")
+    t = sum(r["verify_time_s"] for r in out.mapping)
+    L += ["", f"{len(out.mapping)} rounds; the {level}-level verifications took {t:.1f} s of the {out.wall_time_s:.1f} s."]
+    return L
+
+
 def report_text(out: Outcome) -> str:
     run = out.run
     L = [f"# Optimisation of `{run.base.name}` ({run.source})", ""]
@@ -107,7 +124,8 @@ def report_text(out: Outcome) -> str:
         L += ["", "No metric of the arch model depends on " + ", ".join(f"`{p}`" for p in idle) +
               " (the arch is the palm's section): only the spec's rules and the start move "
               + ("it." if len(idle) == 1 else "them.")]
-    L += ["", "## Targets (verified with the full traced path)", "",
+    level = out.optimum.models[0]["level"]
+    L += ["", f"## Targets (verified with the full traced path, {level} level)", "",
           "| target | bound | verified value | margin | met |", "|---|---|---|---|---|"]
     for name, side, bound, v, margin, met in target_rows(out):
         L.append(f"| `{name}` | {side} {bound:g} | {value_text(v)} | {value_text(margin)} | {'yes' if met else 'NO'} |")
@@ -126,11 +144,13 @@ def report_text(out: Outcome) -> str:
     for k in out.optimum.metrics:
         L.append(f"| `{k}` | {value_text(out.baseline.metrics.get(k))} | {value_text(out.optimum.metrics[k])} |")
     m = out.optimum.models[0]
-    L += ["", f"Model: arch level, {m['resolution']} elements (compared with {m['compared_with_resolution']}), "
+    L += ["", f"Model: {level} level, {m['resolution']} elements (compared with {m['compared_with_resolution']}), "
           f"estimated discretisation error {value_text(m['discretisation_rel_error'])} (relative); model-form error "
           f"against the reference level: {value_text(m['model_form_rel_error'])} ({m['model_form_source']}): the targets "
-          f"hold for the arch model; that error is not in the margins. A target counts as met within the "
+          f"hold for the {level} model; that error is not in the margins. A target counts as met within the "
           f"verification's discretisation error ({out.optimum.error:.2g} relative)."]
+    if level != "arch":
+        L += _mapping(out)
     objs = grasped(run)
     if objs:
         L += ["", "Scene objects (" + ", ".join(f"`{o}`" for o in objs) + "): verified by the analysis's own grasp "

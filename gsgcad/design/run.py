@@ -13,6 +13,10 @@ limits: {min_wall: 0.6, max_diameter: 60}     # mm: thinnest wall variable, larg
 solver: {elements: 32, verify_tolerance: 0.005, gp_samples: 0}
         # the local solve's arch elements, the verification's relative tolerance, and the size
         # of the sample that fits the GP start (0: start from the base design)
+verify: {level: shell}
+        # the level the optimum is verified at: arch (the solve's own model, the default) or
+        # shell (its model-form error 0.036 against the reference, the arch's 0.94): the solve
+        # stays at the arch, its metrics shifted by the shell-minus-arch difference (space mapping)
 ```
 """
 
@@ -21,7 +25,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Literal
 
 from annotated_types import Ge, Gt, Le, Lt
 from pydantic import BaseModel, ConfigDict, Field, model_validator
@@ -100,6 +104,12 @@ class Solver(_Model):
     gp_samples: Annotated[int, Field(ge=0, le=64)] = 0
 
 
+class Verify(_Model):
+    """The model level the optimum is verified at (its targets must hold there)."""
+
+    level: Literal["arch", "shell"] = "arch"
+
+
 class RunModel(_Model):
     base: str
     variables: dict[str, tuple[Finite, Finite]]
@@ -108,6 +118,7 @@ class RunModel(_Model):
     limits: Limits = Limits()
     robust: dict[str, Annotated[float, Field(ge=0, allow_inf_nan=False)]] = {}
     solver: Solver = Solver()
+    verify: Verify = Verify()
 
     @model_validator(mode="after")
     def _shape(self) -> RunModel:

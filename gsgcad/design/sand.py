@@ -49,6 +49,8 @@ from gsgcad.design.run import WALLS, Run, spec_value
 from gsgcad.design.warm import Guess, opening_role
 
 OPEN_BIAS = "finger opening, rad"  # the bias key of the verified minus the solve's finger opening
+SCALE = "scale"  # bias keys (name, SCALE), (name, ci, SCALE): a target's factor, verified / solve's
+SLOPE = "slope"  # bias keys (name, SLOPE), (name, ci, SLOPE): that factor's gradient in the variables, 1/unit
 OPEN_SCALE = 0.1  # rad: an opening shortfall of this much weighs as much as a target missed by its bound
 STATES = ("open", "linear")  # blocks that are equilibria only (no load factor, no critical mode)
 ORDER_ACTIVE = 1e-6  # mm: opening candidates this close have met (the path's first one may swap)
@@ -116,6 +118,19 @@ def corner_bias(bias: dict, name: str, ci: int) -> float:
     """The correction of target `name` at corner ci: its own (key (name, ci)) if the verification
     gave one, else the nominal design's (key name), else 0."""
     return bias.get((name, ci), bias.get(name, 0.0))
+
+
+def corner_scale(bias: dict, name: str, ci: int) -> float:
+    """The factor on the solve's value of target `name` at corner ci (as `corner_bias`; else 1):
+    a correction by the verified over the solve's value, for a level whose values differ from the
+    arch's by a factor more than by an offset (the shell's forces are about 2.5 times the arch's)."""
+    return bias.get((name, ci, SCALE), bias.get((name, SCALE), 1.0))
+
+
+def corner_slope(bias: dict, name: str, ci: int, nv: int) -> np.ndarray:
+    """The gradient of that factor over the nv design variables (as `corner_scale`; else 0): the
+    factor at design x is corner_scale + corner_slope · x."""
+    return np.asarray(bias.get((name, ci, SLOPE), bias.get((name, SLOPE), np.zeros(nv))), float)
 
 
 def spread(value, e_rel: float, side: str):
@@ -204,6 +219,8 @@ class Sand:
         # the verification's correction of each target at each corner (the coarser arch's error
         # differs between the corners of a box: thin walls converge slower)
         bias = {(n, ci): ca.SX.sym(f"bias_{n}_{ci}") for n in self.run.targets for ci in range(len(self.corners))}
+        factor = {(n, ci): ca.SX.sym(f"factor_{n}_{ci}") for n, ci in bias}
+        slope = {(n, ci): ca.SX.sym(f"slope_{n}_{ci}", nv) for n, ci in bias}
         open_bias = ca.SX.sym("bias_opening")  # rad: the verified finger opening minus the solve's
         w0 = {pk: ca.SX.sym(f"w0_{pk[0]}_{pk[1]}", (lay.S if sym else lay.T).shape[1])
               for pk, sym in self.symmetric.items() if not is_lobe(pk[1])}
@@ -298,7 +315,8 @@ class Sand:
                 self.slack_names.append((name, side))
                 scale = max(abs(bound), 1e-9)
                 for ci, m in enumerate(metrics_by_corner):
-                    val = self._worst(name, m, side) + bias[(name, ci)]
+                    val = self._worst(name, m, side) * (factor[(name, ci)] + ca.dot(slope[(name, ci)], x)) \
+                        + bias[(name, ci)]
                     g.append((val - bound) / scale + (sl if side == "min" else -sl))
                     lbg.append(0.0 if side == "min" else -np.inf)
                     ubg.append(np.inf if side == "min" else 0.0)
@@ -318,7 +336,8 @@ class Sand:
         self.n_slack = len(slacks)
         nominal = metrics_by_corner[0]
         z = ca.vertcat(*blocks)
-        pvec = ca.vertcat(s_ref, *[bias[k] for k in self._bias_keys()], open_bias, *[w0[k] for k in sorted(w0)],
+        pvec = ca.vertcat(s_ref, *[bias[k] for k in self._bias_keys()], *[factor[k] for k in self._bias_keys()],
+                          *[slope[k] for k in self._bias_keys()], open_bias, *[w0[k] for k in sorted(w0)],
                           *[sel[p] for p in self.sel_paths], *[closure[k] for k in sorted(closure)])
         self.closure_keys = sorted(closure)
         self.w0_keys = sorted(w0)
@@ -466,7 +485,9 @@ class Sand:
                 if bound is None:
                     continue
                 short = max((bound - v if side == "min" else v - bound) / max(abs(bound), 1e-9) for v in
-                            (self._worst(name, m, side) + corner_bias(bias, name, ci) for ci, m in enumerate(metrics)))
+                            (self._worst(name, m, side) * (corner_scale(bias, name, ci) + corner_slope(
+                                bias, name, ci, len(x)) @ np.asarray(x, float)) + corner_bias(bias, name, ci)
+                             for ci, m in enumerate(metrics)))
                 total += PENALTY * max(short, 0.0)
         return total
 
@@ -518,6 +539,8 @@ class Sand:
             g = (own if own is not None and "grasp" in own else guesses)["grasp"][o]
             grasps.append(g.params(len(self.names)))
         p0 = np.concatenate([self._scaled(x), [corner_bias(bias, n, ci) for n, ci in self._bias_keys()],
+                             [corner_scale(bias, n, ci) for n, ci in self._bias_keys()],
+                             *[corner_slope(bias, n, ci, len(self.names)) for n, ci in self._bias_keys()],
                              [bias.get(OPEN_BIAS, 0.0)]]
                             + [w0[k] for k in self.w0_keys]
                             + [[1.0 if self.first[p] == "open_limit" else 0.0 for p in self.sel_paths]] + grasps)

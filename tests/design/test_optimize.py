@@ -284,3 +284,41 @@ def test_robust_holding_force_holds_at_every_corner(rim08):
         soft = replace(drive, rim_stiffness=0.9 * drive.rim_stiffness, escape_force=0.9 * drive.escape_force)
         assert grasp(corner, sphere, soft).holding_force_N >= 9.0 * (1 - tol)
         assert palm.metrics["bistability_margin"] >= 0.02 * (1 - tol)
+
+
+def test_shell_verification_hits_the_shell_level_value(tmp_path):
+    """One wall pinned by an opening force of 0.2 N verified at the shell level (space mapping):
+    the arch solve's answer (a 1.25 mm wall) opens at 0.47 N there; corrected, the optimum is the
+    wall that a bisection with the shell analysis itself finds, within the verification's error."""
+    run = run_from_dict({"base": BASE, "solver": FAST, "verify": {"level": "shell"},
+                         "variables": {"palm.wall_thickness": [0.7, 1.5]},
+                         "targets": {"opening_force_N": {"min": 0.2, "max": 0.2}}}, "pinned shell", ROOT)
+    out = optimize(run)
+    model = out.optimum.models[0]
+    assert model["level"] == "shell" and model["model_form_rel_error"] == pytest.approx(0.036, abs=0.001)
+    base = load_spec(BASE)
+    force = lambda t: run_level(apply(base, {"palm.wall_thickness": t}), "shell", model["resolution"],  # noqa: E731
+                                pressure=False).metrics["opening_force_N"] - 0.2
+    t_known = brentq(force, 0.75, 1.0, xtol=1e-5)
+    assert abs(force(out.x["palm.wall_thickness"])) <= out.optimum.error * 0.2
+    # F ∝ t^2.3 near there: a force within 0.6 % is a wall within 0.3 %
+    assert out.x["palm.wall_thickness"] == pytest.approx(t_known, rel=4e-3)
+    assert len(out.mapping) >= 2 and out.mapping[0]["verified"]["opening_force_N"] > 2 * 0.2  # it was corrected
+
+
+def test_target_met_at_arch_but_not_at_shell_is_exit_3(tmp_path):
+    """An opening force of at most 0.12 N: the arch level gives it with walls under about 1.05 mm,
+    the shell level with none of the box (its forces are about 2.5 times the arch's): exit 3 naming
+    the target, at the shell level, with the thinnest wall's shell value."""
+    f = write_run(tmp_path / "run.yaml", variables={"palm.wall_thickness": [0.9, 1.3]}, verify={"level": "shell"},
+                  targets={"opening_force_N": {"max": 0.12}})
+    thinnest = apply(load_spec(BASE), {"palm.wall_thickness": 0.9})
+    assert run_level(thinnest, "arch", 32, pressure=False).metrics["opening_force_N"] < 0.12
+    r = subprocess.run([GSGCAD, "optimize", str(f), "-o", str(tmp_path / "out")], capture_output=True, text=True)
+    assert r.returncode == 3
+    assert "at the shell level" in r.stderr
+    got = re.search(r"opening_force_N max 0.12: the best design found gives ([0-9.]+), short by ([0-9.]+)", r.stderr)
+    assert got, r.stderr
+    shell = run_level(thinnest, "shell", 64, pressure=False).metrics["opening_force_N"]
+    assert float(got[1]) == pytest.approx(shell, rel=0.01)
+    assert float(got[2]) == pytest.approx(float(got[1]) - 0.12, rel=0.01)

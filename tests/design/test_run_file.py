@@ -76,6 +76,7 @@ def test_examples_and_good_run_validate():
     (with_(limits={"min_wall": 2.0}), "variables.palm.wall_thickness", "below limits.min_wall"),
     (with_(limits={"max_diameter": 20.0}), "limits.max_diameter", "palm.outer_diameter is not a variable"),
     (with_(solver={"elements": 15}), "solver.elements", "multiple of 2"),
+    (with_(verify={"level": "reference"}), "verify.level", "'arch' or 'shell'"),
 ])
 def test_refusals_name_the_field(data, field, reason):
     with pytest.raises(InputError) as e:
