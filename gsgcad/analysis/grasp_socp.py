@@ -37,24 +37,25 @@ def max_load(contacts: tuple[Contact, ...], moment_limits: dict[int, float], fri
     (body -1) are unlimited in normal force. 0.0 if even the fixed load cannot be held."""
     if not contacts:
         return 0.0
+    # the program is assembled as matrices (one cone constraint for all contacts): building it
+    # contact by contact as cvxpy expressions cost ~10x the solve
+    normal = np.array([c.normal for c in contacts])
+    t1, t2 = map(np.array, zip(*(_tangents(n) for n in normal)))
+    arm = np.array([c.point for c in contacts]) - centre
+    columns = (-normal, t1, t2)                                   # force on the object per N, T1, T2
+    F = np.hstack([d.T for d in columns])
+    M = np.hstack([np.cross(arm, d).T for d in columns])
+    mu = np.array([friction if c.body >= 0 else 0.0 for c in contacts])
     m = len(contacts)
-    N = cp.Variable(m, nonneg=True)
-    T = cp.Variable((m, 2))
+    x = cp.Variable(3 * m)
     s = cp.Variable(nonneg=True)
-    force, moment, cons = 0, 0, []
-    for k, c in enumerate(contacts):
-        t1, t2 = _tangents(c.normal)
-        basis = np.column_stack([-c.normal, t1, t2])         # force on the object per (N, T1, T2)
-        f = basis @ cp.hstack([N[k], T[k, 0], T[k, 1]])
-        force = force + f
-        moment = moment + np.cross(c.point - centre, basis.T).T @ cp.hstack([N[k], T[k, 0], T[k, 1]])
-        cons.append(cp.norm(T[k]) <= (friction if c.body >= 0 else 0.0) * N[k])
-    for i, limit in moment_limits.items():
-        ks = [k for k, c in enumerate(contacts) if c.body == i]
-        if ks:
-            arms = np.array([max(contacts[k].arm, ARM_FLOOR) for k in ks])
-            cons.append(arms @ N[ks] <= limit)
-    cons += [force + s * direction + fixed == 0, moment == 0]
+    N, T = x[:m], cp.vstack([x[m:2 * m], x[2 * m:]])
+    cons = [N >= 0, cp.SOC(cp.multiply(mu, N), T, axis=0),
+            F @ x + s * direction + fixed == 0, M @ x == 0]
+    fingers = sorted(i for i in moment_limits if any(c.body == i for c in contacts))
+    if fingers:
+        L = np.array([[max(c.arm, ARM_FLOOR) if c.body == i else 0.0 for c in contacts] for i in fingers])
+        cons.append(L @ N <= np.array([moment_limits[i] for i in fingers]))
     problem = cp.Problem(cp.Maximize(s), cons)
     problem.solve(solver=cp.CLARABEL)
     if problem.status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
