@@ -34,7 +34,8 @@ from typing import Callable
 import numpy as np
 
 from gsgcad.mechanics.arclength import Arc, Point, Tangent
-from gsgcad.mechanics.critical import Crossing, branch_tangent, crossings, mirror_crossing, zero_load
+from gsgcad.mechanics.critical import (Crossing, NoEquilibrium, branch_tangent, crossings, mirror_crossing,
+                                       zero_load)
 
 
 def _norm(x: np.ndarray) -> float:
@@ -458,7 +459,10 @@ class _Tracer:
                 continue
             steps += 1
             self.steps += 1
-            moved = self._events(cur, q, trail, switch)
+            try:
+                moved = self._events(cur, q, trail, switch)
+            except NoEquilibrium as e:
+                return "failed", f"{e}, in the step from {_where(pb, cur.p)}", None
             if moved is _CLOSED:
                 return "closed", f"the path closes on itself (a loop, back at {_where(pb, q)}) short of max_abs", None
             if moved is not None:
@@ -498,7 +502,10 @@ class _Tracer:
                 continue
             self.switches += 1
             branch += 1
-            cur = self._depart(out, p, moved, c.s + shift, branch, 0.5 * step)
+            try:
+                cur = self._depart(out, p, moved, c.s + shift, branch, 0.5 * step)
+            except NoEquilibrium as e:
+                return out, "failed", f"{e}, leaving the bifurcation at {_where(pb, p)}"
             targets = [(i, primary.switch_at[i][0]) for i in bifs if i not in used]
             status, message, j = self.run(cur, out, True, targets)
             if j is None:

@@ -71,23 +71,49 @@ def _illinois(a, fa, b, fb, side, new, fnew, replaces_a: bool):
     return a, (0.5 * fa if side == 1 else fa), new, fnew, 1
 
 
+class NoEquilibrium(RuntimeError):
+    """A state the path must record (a zero-load state, a crossing of the mirror-symmetric
+    states) could not be solved for inside its bracket: the path cannot go on there."""
+
+
 def _on_step(arc: Arc, base: Point, t: Tangent, h: float, a: tuple[float, Point], b: tuple[float, Point],
              final: bool = False, project=None, spread: float | None = None) -> Point | None:
-    """The step's equilibrium at parameter h, started from the chord between brackets a and b.
+    """The step's equilibrium at parameter h, started from the chord between brackets a and b
+    (None if Newton fails).
 
     Points that only narrow a bracket need their index and det, not the solver tolerance:
     they converge to 1e-3 of the bracket width (the chord guess is already that close after
     one Newton step), and give up after a few iterations (next to a bifurcation Newton
-    stalls; the bracket steps back instead). `final` points get the full tolerance.
+    stalls; the bracket steps back instead). `final` points, the states a caller records,
+    get the full tolerance, and where Newton fails from the chord, a second try from the
+    step's tangent predictor on the same hyperplane (kept if it is ``_on_chord``): the chord
+    can start Newton off the path where a long step bends (an everted shell dome's
+    membrane-stiff directions: 5 negative pivots and a residual of 124-262 N at the chord's
+    middle, large_50 at 64 elements), while the step itself converged from the predictor.
     """
     guess = _chord_point(a, b, h)
-    hb, ha = b[0], a[0]
-    if project is not None:  # project: keep the states in a subspace (see _symmetric_step)
+    if project is not None:  # project: keep the states in a subspace (see _symmetric_states)
         guess = (project(guess[0]), guess[1])
     if final:
-        return arc.correct(base, t, h, guess, project=project)
-    spread = hb - ha if spread is None else spread  # how far the estimate may still be off
-    return arc.correct(base, t, h, guess, tol=max(arc.tol, 1e-3 * spread), max_iter=_BRACKET_ITER, project=project)
+        tol, max_iter = None, None
+    else:
+        spread = b[0] - a[0] if spread is None else spread  # how far the estimate may still be off
+        tol, max_iter = max(arc.tol, 1e-3 * spread), _BRACKET_ITER
+    m = arc.correct(base, t, h, guess, tol=tol, max_iter=max_iter, project=project)
+    if m is None and final:
+        m = arc.correct(base, t, h, tol=tol, max_iter=max_iter, project=project)
+        m = m if m is not None and _on_chord(arc, m, a, b, h) else None
+    return m
+
+
+def _on_chord(arc: Arc, m: Point, a: tuple[float, Point], b: tuple[float, Point], h: float) -> bool:
+    """Equilibrium m at step parameter h lies no farther from the chord a–b than the bracket
+    is long: farther, it is another branch crossing the hyperplane (near a bifurcation there
+    are several), not the one bracketed."""
+    chord = _chord_point(a, b, h)
+    gap = Tangent(m.u - chord[0], m.lam - chord[1])
+    span = Tangent(b[1].u - a[1].u, b[1].lam - a[1].lam)
+    return arc.dot(gap, gap) <= arc.dot(span, span)
 
 
 def null_space(p: Point, k: int) -> np.ndarray:
@@ -321,23 +347,20 @@ def _merged(found: list[Crossing], gap: float) -> list[Crossing]:
     return out
 
 
-def step_root(arc: Arc, base: Point, t: Tangent, h: float, end: Point, fun) -> tuple[float, Point]:
+def step_root(arc: Arc, base: Point, t: Tangent, h: float, end: Point, fun, what: str) -> tuple[float, Point]:
     """The state between base and end where the dimensionless fun(point) vanishes (it
     changes sign across the step), by the Illinois method on the step parameter. Where the
-    corrector cannot converge (next to a bifurcation) it steps back from the root; the last
-    bracket's secant root is then taken on the chord."""
+    corrector cannot converge (next to a bifurcation) it steps back from the root; if it
+    cannot converge there either, the last bracket's secant root is taken on the chord only
+    if the bracket is narrower than the tolerance (the chord point is then an equilibrium to
+    it), else NoEquilibrium is raised, saying `what` was sought."""
     a, b = (0.0, base), (h, end)
     fa, fb = fun(base), fun(end)
     side = 0
 
     def solve(hm: float) -> Point | None:
-        # an equilibrium off the chord by more than the bracket is another branch crossing
-        # the hyperplane (near a bifurcation there are several): not ours
         m = _on_step(arc, base, t, hm, a, b, final=True)
-        chord = _chord_point(a, b, hm)
-        gap = Tangent(m.u - chord[0], m.lam - chord[1]) if m is not None else None
-        span = Tangent(b[1].u - a[1].u, b[1].lam - a[1].lam)
-        return m if m is not None and arc.dot(gap, gap) <= arc.dot(span, span) else None
+        return m if m is not None and _on_chord(arc, m, a, b, hm) else None
 
     for _ in range(_MAX_REFINE):
         width = b[0] - a[0]
@@ -349,6 +372,9 @@ def step_root(arc: Arc, base: Point, t: Tangent, h: float, end: Point, fun) -> t
         if abs(fm) <= arc.tol or width <= arc.tol:
             return hm, m
         a, fa, b, fb, side = _illinois(a, fa, b, fb, side, (hm, m), fm, fm * fa > 0)
+    if b[0] - a[0] > arc.tol:
+        raise NoEquilibrium(f"no equilibrium found for {what}: the corrector failed inside the bracket"
+                            f" [{a[0]:.6g}, {b[0]:.6g}] of the step's arc length, wider than the tolerance")
     fa, fb = fun(a[1]), fun(b[1])
     hm = (a[0] * fb - b[0] * fa) / (fb - fa)
     return hm, _chord(arc, a, b, hm)
@@ -356,7 +382,7 @@ def step_root(arc: Arc, base: Point, t: Tangent, h: float, end: Point, fun) -> t
 
 def zero_load(arc: Arc, base: Point, t: Tangent, h: float, end: Point) -> tuple[float, Point]:
     """The state with λ = 0 between base and end (λ changes sign across the step)."""
-    return step_root(arc, base, t, h, end, lambda p: np.sqrt(arc.c2) * p.lam)
+    return step_root(arc, base, t, h, end, lambda p: np.sqrt(arc.c2) * p.lam, "the zero-load state")
 
 
 def mirror_crossing(arc: Arc, base: Point, t: Tangent, h: float, end: Point, mirror, s0: float,
@@ -375,7 +401,8 @@ def mirror_crossing(arc: Arc, base: Point, t: Tangent, h: float, end: Point, mir
     if _norm(ab) <= asymmetric * size or np.dot(ab, ae) >= 0.0:
         return []
     ref = ab / _norm(ab)
-    hc, pc = step_root(arc, base, t, h, end, lambda p: float(np.dot(tw * (p.u - mirror(p.u)), ref)))
+    hc, pc = step_root(arc, base, t, h, end, lambda p: float(np.dot(tw * (p.u - mirror(p.u)), ref)),
+                       "the crossing of the mirror-symmetric states")
     hb = (1.0 - 1e-3) * hc
     pre = _on_step(arc, base, t, hb, (0.0, base), (hc, pc), final=True)
     before = crossings(arc, base, t, hb, pre, s0) if pre is not None and pre.neg != base.neg else []

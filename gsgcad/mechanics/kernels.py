@@ -293,6 +293,31 @@ def arc_update(x, u, lam, base_u, base_lam, wt, tw, ctl, sc, h):
 
 
 @njit(cache=True)
+def newton_start(u0, w2, tu, c2, tlam, kl):
+    """The compiled correctors' start (``correct_band`` here and in shell_kernels): the iterate u
+    (a copy of the guess u0), the hyperplane's weights w²·t_u and c²·t_λ, √c², and the work
+    arrays: residual r (n,), factor ab and tangent K (kl + 1, n), right-hand sides (n, 2)."""
+    n = u0.shape[0]
+    return (u0.copy(), w2 * tu, c2 * tlam, math.sqrt(c2), np.empty(n), np.empty((kl + 1, n)),
+            np.empty((kl + 1, n)), np.empty((n, 2)))
+
+
+@njit(cache=True)
+def factor_solve(ab, K, kl, r, f, rhs):
+    """A compiled corrector's linear algebra for one Newton iteration: the tangent band ab kept
+    in K, factorised in place (``ldl_band``), and x = K⁻¹[−r, f] (n, 2) solved with rhs as
+    work array. Returns ``ldl_band``'s result and x (rhs itself, unsolved, if a pivot is zero)."""
+    K[:, :] = ab
+    neg, logdet, sign, zero, big = ldl_band(ab, kl)
+    if zero:
+        return neg, logdet, sign, zero, big, rhs
+    for i in range(r.shape[0]):
+        rhs[i, 0] = -r[i]
+        rhs[i, 1] = f[i]
+    return neg, logdet, sign, zero, big, ldl_solve(ab, kl, rhs)
+
+
+@njit(cache=True)
 def converged(err, prev, it, tol, floor):
     """Newton's stop: the update is below tol, or the contraction says what is left is (the error
     left is at most err·ρ/(1 − ρ), arclength._remaining), or it stalls at round-off."""
@@ -316,18 +341,10 @@ def correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead
     perm, sgn: if perm is not empty, every correction is replaced by its mirror-symmetric part
     ½(v + mirror(v)), mirror(v)[i] = sgn[i]·v[perm[i]] (symmetry.mirror_map)."""
     n = base_u.shape[0]
-    u = u0.copy()
+    u, wt, ctl, sc, r, ab, K, rhs = newton_start(u0, w2, tu, c2, tlam, kl)
     lam = lam0
-    wt = w2 * tu
-    ctl = c2 * tlam
-    sc = math.sqrt(c2)
     prev = np.inf
     first = np.inf
-    r = np.empty(n)
-    ab = np.empty((kl + 1, n))
-    K = np.empty((kl + 1, n))
-    rhs = np.empty((n, 2))
-    doubt = False  # an untrusted factor was used on the way
     bad = FAILED
     for it in range(1, max_iter + 1):
         r[:] = 0.0
@@ -338,18 +355,12 @@ def correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead
             r[i] -= lam * f_dead[i]
             if not math.isfinite(r[i]):
                 return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K
-        K[:, :] = ab
-        neg, logdet, sign, zero, big = ldl_band(ab, kl)
+        neg, logdet, sign, zero, big, x = factor_solve(ab, K, kl, r, f_dead, rhs)
         if zero:
             return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K
         untrusted = big > growth
         if untrusted:
-            doubt = True
             bad = UNTRUSTED
-        for i in range(n):
-            rhs[i, 0] = -r[i]
-            rhs[i, 1] = f_dead[i]
-        x = ldl_solve(ab, kl, rhs)
         if perm.shape[0]:
             y = x.copy()
             for i in range(n):

@@ -27,7 +27,8 @@ The follower pressure is `shell_element.pressure_terms` at n = 0, integrated in 
 
 Band storage and the L·D·Lᵀ are those of the frame engine (`kernels`: ``ab[i − j, j] = K[i, j]``).
 ``cache=True`` as there; numba's on-disk cache is keyed on this file alone, and `correct_band`'s
-machine code includes `kernels.ldl_band` / `ldl_solve`: after changing those, touch this file
+machine code includes the `kernels` it calls (newton_start, factor_solve, ldl_band, arc_update, ...):
+after changing those, touch this file
 (test_shell_kernels' comparison with the Python corrector, which calls them afresh, shows a stale one).
 """
 
@@ -39,7 +40,7 @@ import numpy as np
 from numba import njit
 
 from gsgcad.mechanics.kernels import (CONVERGED, CONVERGED_UNTRUSTED, FAILED, UNTRUSTED, arc_update, converged,
-                                     ldl_band, ldl_solve)
+                                     factor_solve, newton_start)
 
 _TWO_PI = 2.0 * math.pi
 _AY = np.array([[0, 2], [1, 2], [3, 4]] * 2)  # y entries of each nodal dof: u_r (a1, rho), u_z (a2), beta (psi, kap)
@@ -252,18 +253,11 @@ def correct_band(r0, z0, L0, R0, phi0, cmat, t, yeoh, p, edofs, dead, springs, k
     negative pivots, log|det|, sign det, iterations, first correction, K and f_ext of the last
     iterate)."""
     n = base_u.shape[0]
-    u = u0.copy()
+    u, wt, ctl, sc, r, ab, K, rhs = newton_start(u0, w2, tu, c2, tlam, kl)
+    f = np.empty(n)
     lam = lam0
-    wt = w2 * tu
-    ctl = c2 * tlam
-    sc = math.sqrt(c2)
     prev = np.inf
     first = np.inf
-    r = np.empty(n)
-    f = np.empty(n)
-    ab = np.empty((kl + 1, n))
-    K = np.empty((kl + 1, n))
-    rhs = np.empty((n, 2))
     bad = FAILED
     for it in range(1, max_iter + 1):
         r[:] = 0.0
@@ -271,17 +265,12 @@ def correct_band(r0, z0, L0, R0, phi0, cmat, t, yeoh, p, edofs, dead, springs, k
         ab[:] = 0.0
         if not assemble_band(r0, z0, L0, R0, phi0, cmat, t, yeoh, p, edofs, dead, springs, u, lam, kl, r, ab, f):
             return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K, f
-        K[:, :] = ab
-        neg, logdet, sign, zero, big = ldl_band(ab, kl)
+        neg, logdet, sign, zero, big, x = factor_solve(ab, K, kl, r, f, rhs)
         if zero:
             return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K, f
         untrusted = big > growth
         if untrusted:
             bad = UNTRUSTED
-        for i in range(n):
-            rhs[i, 0] = -r[i]
-            rhs[i, 1] = f[i]
-        x = ldl_solve(ab, kl, rhs)
         lam, err = arc_update(x, u, lam, base_u, base_lam, wt, tw, ctl, sc, h)
         if not math.isfinite(err):
             return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K, f

@@ -145,22 +145,9 @@ class ShellModel:
 
     def correct(self, arc, base, t, h, u, lam, tol, max_iter, project=None):
         """``Problem.corrector``: Arc.correct's Newton loop in one compiled call
-        (shell_kernels.correct_band) for a symmetric tangent. Where Newton from the caller's guess
-        fails and that guess is not the tangent predictor, once more from the predictor on the
-        same hyperplane: the chord guesses of critical-point and zero-load refinement
-        (critical.step_root) can start it off the path where a long step bends (an everted
-        dome's membrane-stiff directions: 5 negative pivots and a residual of 260 N at the chord's
-        middle, measured on large_50 at 64 elements), while the step itself converged from the
-        predictor."""
+        (shell_kernels.correct_band) for a symmetric tangent."""
         if project is not None:
             return NotImplemented
-        out = self._correct(arc, base, t, h, u, lam, tol, max_iter)
-        u0, lam0 = base.u + h * t.u, base.lam + h * t.lam
-        if out is None and not (lam == lam0 and np.array_equal(u, u0)):
-            out = self._correct(arc, base, t, h, u0, lam0, tol, max_iter)
-        return out
-
-    def _correct(self, arc, base, t, h, u, lam, tol, max_iter):
         args, kl = self._kernel
         status, u, lam, ab, neg, logdet, sign, it, first, K, f = correct_band(
             *args, kl, _GROWTH, base.u, float(base.lam), t.u, float(t.lam), float(h),
