@@ -14,6 +14,7 @@ r(u, λ) = 0 and ⟨t, x − x₀⟩ = h, solved by two back-substitutions with 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -77,7 +78,7 @@ class Arc:
         return float(np.dot(self.w2 * a.u, b.u) + self.c2 * a.lam * b.lam)
 
     def unit(self, du: np.ndarray, dlam: float) -> Tangent:
-        n = np.sqrt(np.dot(self.w2 * du, du) + self.c2 * dlam * dlam)
+        n = math.sqrt(np.dot(self.w2 * du, du) + self.c2 * dlam * dlam)
         return Tangent(du / n, dlam / n)
 
     def distance(self, a: Point, b: Point) -> float:

@@ -229,6 +229,7 @@ class _Cursor:
 
 
 _TANGENT_SLACK = 0.5  # rad
+_COS_SLACK = math.cos(_TANGENT_SLACK)
 _SAME_POINT = 1e-4  # critical points of one kind closer than this (relative arc length) are one
 _ASYMMETRIC = 1e-3  # |u − mirror(u)| / |u| above which a state is not symmetric
 _REVISIT = 1e-6  # critical points of one kind and index change this close (dimensionless) are the same
@@ -279,7 +280,7 @@ def _next_tangent(arc: Arc, p: Point, q: Point) -> Tangent:
     from the secant (a true one is within half the step's turn) is replaced by the secant."""
     sec = arc.unit(q.u - p.u, q.lam - p.lam)
     t = arc.tangent(q, sec)
-    return t if arc.dot(t, sec) >= np.cos(_TANGENT_SLACK) else sec
+    return t if arc.dot(t, sec) >= _COS_SLACK else sec
 
 
 def _jumps_mirror(problem: Problem, arc: Arc, cur: _Cursor, q: Point) -> bool:
@@ -303,12 +304,12 @@ def _jumps_mirror(problem: Problem, arc: Arc, cur: _Cursor, q: Point) -> bool:
 def _ahead(arc: Arc, x: Point, cur: _Cursor) -> bool:
     """Target state x lies on the way of the coming step: within its length along the
     tangent and close to the tangent line (a path of bounded turn per step)."""
-    d = Tangent(x.u - cur.p.u, x.lam - cur.p.lam)
-    along = arc.dot(d, cur.t)
+    du, dlam = arc.w2 * (x.u - cur.p.u), arc.c2 * (x.lam - cur.p.lam)  # the metric's weights applied
+    along = float(np.dot(du, cur.t.u)) + dlam * cur.t.lam
     if not 0.0 < along <= cur.h:
         return False
-    off = Tangent(d.u - along * cur.t.u, d.lam - along * cur.t.lam)
-    return float(np.sqrt(max(arc.dot(off, off), 0.0))) <= 0.3 * along
+    off = Tangent(x.u - cur.p.u - along * cur.t.u, x.lam - cur.p.lam - along * cur.t.lam)
+    return arc.dot(off, off) <= (0.3 * along) ** 2
 
 
 def _overshoots(cur: _Cursor, q: Point, o: dict) -> bool:

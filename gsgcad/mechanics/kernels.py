@@ -30,7 +30,7 @@ from numba import njit
 _TWO_PI = 2.0 * math.pi
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _beam(e, d0, L0, EA, EI, edofs, u, folded, pe, fe, ke):
     """Element e's end forces into fe (6,) and its tangent into ke (6, 6), from the free-dof
     vector u (its dofs gathered into pe). Same element as ``corotational.beam`` (see there
@@ -70,22 +70,33 @@ def _beam(e, d0, L0, EA, EI, edofs, u, folded, pe, fe, ke):
     fe[3] = N * c + zl * s
     fe[4] = N * s - zl * c
     fe[5] = M2
-    rv = (-c, -s, 0.0, c, s, 0.0)
-    zv = (s, -c, 0.0, -s, c, 0.0)
+    # K = EA/L0 r⊗r + (6k/L² + N/L) z⊗z + (M1+M2)/L² (r⊗z + z⊗r) − 3k/L (e36⊗z + z⊗e36) + k C,
+    # C = 2(e3e3 + e6e6) + e3e6 + e6e3, r = (−c, −s, 0, c, s, 0), z = (s, −c, 0, −s, c, 0):
+    # a 2 × 2 block A on each end's translations (−A between the ends: r and z change sign
+    # from one end to the other), −3k/L z on each translation–rotation pair, k C on the
+    # rotations. Each entry is evaluated as the full sum would be, term by term (the same
+    # rounding as a loop over all 36).
     b = 6.0 * k / (L * L) + N / L
     gm = (M1 + M2) / (L * L)
     kb = 3.0 * k / L
-    for i in range(6):
-        ei = 1.0 if (i == 2 or i == 5) else 0.0
-        for j in range(6):
-            ej = 1.0 if (j == 2 or j == 5) else 0.0
-            # K = EA/L0 r⊗r + (6k/L² + N/L) z⊗z + (M1+M2)/L² (r⊗z + z⊗r)
-            #     − 3k/L (e36⊗z + z⊗e36) + k C,  C = 2(e3e3 + e6e6) + e3e6 + e6e3
-            kij = (ea * rv[i] * rv[j] + b * zv[i] * zv[j] + gm * (rv[i] * zv[j] + zv[i] * rv[j])
-                   - kb * (ei * zv[j] + zv[i] * ej))
-            if ei > 0.0 and ej > 0.0:
-                kij += 2.0 * k if i == j else k
-            ke[i, j] = kij
+    a00 = ea * -c * -c + b * s * s + gm * (-c * s + s * -c)
+    a01 = ea * -c * -s + b * s * -c + gm * (-c * -c + s * -s)
+    a10 = ea * -s * -c + b * -c * s + gm * (-s * s + -c * -c)
+    a11 = ea * -s * -s + b * -c * -c + gm * (-s * -c + -c * -s)
+    zx, zy = -(kb * s), -(kb * -c)  # −3k/L z at the first end's x, y (negated at the second's)
+    for i0 in (0, 3):
+        sg = 1.0 if i0 == 0 else -1.0
+        for j0 in (0, 3):
+            sa = 1.0 if i0 == j0 else -1.0
+            ke[i0, j0] = sa * a00
+            ke[i0, j0 + 1] = sa * a01
+            ke[i0 + 1, j0] = sa * a10
+            ke[i0 + 1, j0 + 1] = sa * a11
+        for j in (2, 5):
+            ke[i0, j] = ke[j, i0] = sg * zx
+            ke[i0 + 1, j] = ke[j, i0 + 1] = sg * zy
+    ke[2, 2] = ke[5, 5] = 2.0 * k
+    ke[2, 5] = ke[5, 2] = k
     return True
 
 
@@ -245,25 +256,40 @@ def ldl_band(ab, kl):
 
 @njit(cache=True)
 def ldl_solve(ab, kl, b):
-    """x = K⁻¹ b from ``ldl_band``'s factors; b is (n,) or (n, m), left unchanged."""
+    """x = K⁻¹ b from ``ldl_band``'s factors; b is (n,) or (n, m), left unchanged.
+    L y = b row by row, then D z = y and Lᵀ x = z from the last row up, each row's sum
+    accumulated in registers (the correctors' two right-hand sides together)."""
     x = b.copy()
     n = ab.shape[1]
     x2 = x.reshape(n, -1)
-    m = x2.shape[1]
-    for j in range(n):
-        for i in range(j + 1, min(n, j + kl + 1)):
-            l = ab[i - j, j]  # noqa: E741
-            for c in range(m):
-                x2[i, c] -= l * x2[j, c]
-    for j in range(n):
-        dj = ab[0, j]
-        for c in range(m):
-            x2[j, c] /= dj
-    for j in range(n - 1, -1, -1):
-        for i in range(j + 1, min(n, j + kl + 1)):
-            l = ab[i - j, j]  # noqa: E741
-            for c in range(m):
-                x2[j, c] -= l * x2[i, c]
+    if x2.shape[1] == 2:
+        for i in range(n):
+            v0, v1 = x2[i, 0], x2[i, 1]
+            for k in range(max(0, i - kl), i):
+                l = ab[i - k, k]  # noqa: E741
+                v0 -= l * x2[k, 0]
+                v1 -= l * x2[k, 1]
+            x2[i, 0], x2[i, 1] = v0, v1
+        for j in range(n - 1, -1, -1):
+            dj = ab[0, j]
+            v0, v1 = x2[j, 0] / dj, x2[j, 1] / dj
+            for i in range(j + 1, min(n, j + kl + 1)):
+                l = ab[i - j, j]  # noqa: E741
+                v0 -= l * x2[i, 0]
+                v1 -= l * x2[i, 1]
+            x2[j, 0], x2[j, 1] = v0, v1
+        return x
+    for c in range(x2.shape[1]):
+        for i in range(n):
+            v = x2[i, c]
+            for k in range(max(0, i - kl), i):
+                v -= ab[i - k, k] * x2[k, c]
+            x2[i, c] = v
+        for j in range(n - 1, -1, -1):
+            v = x2[j, c] / ab[0, j]
+            for i in range(j + 1, min(n, j + kl + 1)):
+                v -= ab[i - j, j] * x2[i, c]
+            x2[j, c] = v
     return x
 
 
