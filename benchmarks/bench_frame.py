@@ -10,7 +10,7 @@ branch, with the largest arc length that still traces the whole path (larger one
 
 Run:  .venv/bin/pip install -e ".[bench]"  (OpenSeesPy needs libblas3/liblapack3 from apt)
       .venv/bin/python benchmarks/bench_frame.py [--repeat 7]
-Prints medians (seconds) and the ratio; machine noise is large on 2 shared cores, so the
+Prints CPU-time medians (seconds) and the ratio; machine noise is large on 2 shared cores, so the
 ratio of medians measured back to back is the number to read, not the absolute times.
 The first call of a process (imports, and numba's kernels: compiled once per install, ~2 s, then
 loaded from the on-disk cache) is reported separately and not part of the medians.
@@ -72,11 +72,13 @@ def _opensees(case: dict, ds: float):
 
 
 def _median(fun, repeat: int) -> tuple[float, object]:
+    """Median CPU time of `repeat` calls (process time: steadier than wall time on shared cores)
+    and the last result."""
     times, out = [], None
     for _ in range(repeat):
-        t = time.perf_counter()
+        t = time.process_time()
         out = fun()
-        times.append(time.perf_counter() - t)
+        times.append(time.process_time() - t)
     return statistics.median(times), out
 
 
@@ -86,7 +88,7 @@ def main() -> None:
     ap.add_argument("--sizes", type=int, nargs="*", default=[32, 128, 500, 2000])
     args = ap.parse_args()
 
-    print(f"{'elements':>8} {'gsgcad s':>10} {'opensees s':>11} {'ratio':>7} {'ds':>5}"
+    print(f"{'elements':>8} {'gsgcad cpu':>10} {'opensees cpu':>12} {'ratio':>7} {'ds':>5}"
           f" {'gsgcad F_c':>11} {'ops F_top':>10} {'gsgcad F_min':>12} {'ops F_min':>10} {'steps':>6} {'factor':>6}")
     for i, n in enumerate(args.sizes):
         case = cosine_beam(n)
@@ -110,7 +112,7 @@ def main() -> None:
                         break
             except ImportError:
                 used = "n/a"
-        print(f"{n:>8} {t_g:>10.4f} {t_o:>11.4f} {t_o / t_g:>7.2f} {used:>5} {first['load_factor']:>11.6f}"
+        print(f"{n:>8} {t_g:>10.4f} {t_o:>12.4f} {t_o / t_g:>7.2f} {used:>5} {first['load_factor']:>11.6f}"
               f" {o_top:>10.6f} {g_min:>12.6f} {o_min:>10.6f} {ans['model']['steps']:>6} {ans['model']['factorizations']:>6}")
     print(f"first call (imports, numba kernels from the on-disk cache or compiled if none): {first_call:.2f} s,"
           " excluded from the medians")
