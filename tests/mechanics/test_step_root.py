@@ -1,4 +1,4 @@
-"""Zero-load states are equilibria, or the path says it could not find one.
+"""Zero-load states are equilibria, or the path says it could not find one (frame and shell).
 
 critical.step_root solves the state where λ = 0 inside an accepted step, on the step's own
 hyperplanes, starting Newton from the chord between the bracket ends. Where the path bends
@@ -8,6 +8,7 @@ chord point was returned as the state. Here the corrector is made to fail from e
 guess (it converges only from the step's tangent predictor), as it did there."""
 
 import numpy as np
+import pytest
 
 import gsgcad.mechanics.continuation as continuation
 from gsgcad.mechanics.case import parse_case
@@ -15,14 +16,30 @@ from gsgcad.mechanics.continuation import trace
 from gsgcad.mechanics.examples import cosine_beam
 from gsgcad.mechanics.frame import FrameModel
 from gsgcad.mechanics.linalg import factor
+from gsgcad.mechanics.shell import _problem
+from gsgcad.mechanics.shell_model import build
+
+from .shell_caps import cap_case, rise_parameter_angle
 
 
 def _snapping_beam():
     """The 16-element cosine beam, mid-span rotation held (Q = 3 > 4/√3: bistable): it snaps
     through to a stable inverted state at zero load."""
     fc = parse_case(cosine_beam(16, constrained=True))
-    model = FrameModel(fc)
-    return model, model.problem(), fc.max_abs
+    return FrameModel(fc).problem(), fc.max_abs
+
+
+def _everting_cap():
+    """A roller-rim spherical cap, λ = 6 > 5.5 (bistable, test_shell_bistability), its apex pushed
+    through 2.3 rises by a point load: it everts to a stable state at zero load."""
+    alpha = rise_parameter_angle(6.0, 1000.0, 0.3)
+    rise = 1000.0 * (1.0 - np.cos(alpha))
+    model, max_abs = build(cap_case(alpha, 1000.0, 40, 0.3, edge="roller", loads={"apex": -1.0},
+                                    max_abs=2.3 * rise))
+    return _problem(model, max_abs), max_abs
+
+
+SNAPPERS = [_snapping_beam, _everting_cap]
 
 
 def _newton_correction(problem, u: np.ndarray, lam: float) -> float:
@@ -45,8 +62,9 @@ def _failing_from_chords(problem, refuse=lambda: False):
     return continuation.Problem(**{**problem.__dict__, "corrector": corrector})
 
 
-def test_zero_load_state_is_an_equilibrium_when_newton_fails_from_the_chord():
-    _, problem, max_abs = _snapping_beam()
+@pytest.mark.parametrize("snapper", SNAPPERS)
+def test_zero_load_state_is_an_equilibrium_when_newton_fails_from_the_chord(snapper):
+    problem, max_abs = snapper()
     reference = trace(problem, max_abs=max_abs)
     res = trace(_failing_from_chords(problem), max_abs=max_abs)
     assert res.status == "ok"
@@ -57,8 +75,9 @@ def test_zero_load_state_is_an_equilibrium_when_newton_fails_from_the_chord():
     assert abs(got.control - ref.control) <= 1e-8 * abs(ref.control)
 
 
-def test_a_zero_load_state_that_cannot_be_solved_stops_the_path_with_a_status(monkeypatch):
-    _, problem, max_abs = _snapping_beam()
+@pytest.mark.parametrize("snapper", SNAPPERS)
+def test_a_zero_load_state_that_cannot_be_solved_stops_the_path_with_a_status(monkeypatch, snapper):
+    problem, max_abs = snapper()
     inside = []
     real = continuation.zero_load
 
