@@ -1,7 +1,9 @@
 """Optimiser speed: median wall time of whole runs (goal: a five-variable run with three targets,
 optimize/strong_200g.yaml, in <= 30 s on the 2-core machine), with the work counted: SAND solves,
 IPOPT iterations and function evaluations, the NLPs built, the arch paths traced for warm starts and checks, the
-full-path analyses of the verification, and where the time went.
+full-path analyses of the verification (at the run's verify.level, the shell by default), the space-mapping
+rounds, the level runs (every arch or shell trace of `analysis.palm.run_level`: verification ladders, GP
+samples at the shell, the start's differences), and where the time went.
 
     .venv/bin/python benchmarks/bench_optimize.py [--repeat 3] [--all]
 """
@@ -43,7 +45,8 @@ class Counter:
 
 def one(run):
     traces = Counter(opt, "_guesses")
-    checks = Counter(opt, "_analysed")
+    checks = [Counter(opt, "_analysed"), Counter(opt, "_shell_analysed")]
+    levels = Counter(opt, "run_level")
     fits = Counter(opt, "fit")  # closure fits of a holding force (a fit kept inside its box is not one)
     builds = Counter(opt, "Sand")  # NLPs built (casadi's exact Hessian is generated once per structure)
     # every grasp closure: traces and fits (grasp_model), verification (analysis.grasp)
@@ -54,7 +57,9 @@ def one(run):
         wall = time.perf_counter() - t0
     finally:
         traces.restore()
-        checks.restore()
+        levels.restore()
+        for c in checks:
+            c.restore()
         fits.restore()
         builds.restore()
         for c in closures:
@@ -64,7 +69,9 @@ def one(run):
     return {"wall": wall, "solves": len(solves), "iterations": sum(len(r.iterations) for r in solves),
             "f": ev("nlp_f"), "g": ev("nlp_g"), "jac": ev("nlp_jac_g"), "hess": ev("nlp_hess_l"),
             "solve_s": sum(r.wall_time_s for r in solves), "traces": traces.calls, "trace_s": traces.seconds,
-            "verify": checks.calls, "verify_s": checks.seconds, "fits": fits.calls, "fit_s": fits.seconds,
+            "verify": sum(c.calls for c in checks), "verify_s": sum(c.seconds for c in checks),
+            "rounds": len(out.mapping), "levels": levels.calls, "level_s": levels.seconds,
+            "level": out.optimum.models[0]["level"], "fits": fits.calls, "fit_s": fits.seconds,
             "builds": builds.calls, "build_s": builds.seconds,
             "closures": sum(c.calls for c in closures), "closure_s": sum(c.seconds for c in closures)}
 
@@ -74,28 +81,35 @@ def main():
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--all", action="store_true", help="also the other examples (once each)")
     args = ap.parse_args()
-    cases = [("strong_200g", False, args.repeat), ("strong_200g", True, args.repeat)]
+    # the run files' own level (the shell by default), then the same run verified at the arch: the baseline
+    cases = [("strong_200g", False, None, args.repeat), ("strong_200g", True, None, args.repeat),
+             ("strong_200g", False, "arch", args.repeat)]
     if args.all:
-        cases += [("cherry_tomato", False, 1), ("large_54mm", False, 1)]
-    print(f"{'run':<15}{'GP':>4}{'vars':>5}{'tgts':>5}{'median s':>10}{'solves':>7}{'IPOPT it':>9}{'f ev':>6}"
-          f"{'hess ev':>8}{'solve s':>8}{'NLPs':>5}{'build s':>8}{'traces':>7}{'trace s':>8}{'verify':>7}{'verify s':>9}{'fits':>5}{'fit s':>6}"
+        cases += [("cherry_tomato", False, None, 1), ("large_54mm", False, None, 1)]
+    print(f"{'run':<15}{'GP':>4}{'vars':>5}{'tgts':>5}{'level':>6}{'median s':>10}{'rounds':>7}{'solves':>7}{'IPOPT it':>9}{'f ev':>6}"
+          f"{'hess ev':>8}{'solve s':>8}{'NLPs':>5}{'build s':>8}{'traces':>7}{'trace s':>8}{'verify':>7}{'verify s':>9}{'runs':>6}{'runs s':>7}{'fits':>5}{'fit s':>6}"
           f"{'closures':>9}{'closure s':>10}")
-    for name, gp, repeat in cases:
+    for name, gp, level, repeat in cases:
         run = load_run(ROOT / "optimize" / f"{name}.yaml")
         if gp:
             run = replace(run, model=run.model.model_copy(
                 update={"solver": run.model.solver.model_copy(update={"gp_samples": 16})}))
+        if level:
+            run = replace(run, model=run.model.model_copy(update={"verify": run.model.verify.model_copy(
+                update={"level": level})}))
         rows = [one(run) for _ in range(repeat)]
         med = statistics.median(r["wall"] for r in rows)
         r = rows[0]  # deterministic: the counts are the same every time
-        print(f"{name:<15}{'yes' if gp else 'no':>4}{len(run.variables):>5}{len(run.targets):>5}{med:>10.1f}"
+        print(f"{name:<15}{'yes' if gp else 'no':>4}{len(run.variables):>5}{len(run.targets):>5}{r['level']:>6}{med:>10.1f}"
+              f"{r['rounds']:>7}"
               f"{r['solves']:>7}{r['iterations']:>9}{r['f']:>6}{r['hess']:>8}{r['solve_s']:>8.1f}{r['builds']:>5}"
               f"{r['build_s']:>8.1f}{r['traces']:>7}"
-              f"{r['trace_s']:>8.1f}{r['verify']:>7}{r['verify_s']:>9.1f}{r['fits']:>5}{r['fit_s']:>6.1f}"
+              f"{r['trace_s']:>8.1f}{r['verify']:>7}{r['verify_s']:>9.1f}{r['levels']:>6}{r['level_s']:>7.1f}{r['fits']:>5}{r['fit_s']:>6.1f}"
               f"{r['closures']:>9}{r['closure_s']:>10.1f}")
     print("goal: a five-variable run with three targets <= 30 s (strong_200g: five variables, four targets, one a "
           "holding force); NLPs: SAND problems built (casadi generates each one's exact derivatives once); traces: warm starts and step checks (each traces every corner's paths and closes on the "
-          "grasped objects), verify: full-path analyses (baseline and every round), fits: closure fits of the holding "
+          "grasped objects), verify: full-path analyses (baseline, start and every round), rounds: verifications of the "
+          "space mapping (the start's included), runs: level runs (arch or shell traces of analysis.palm.run_level), fits: closure fits of the holding "
           "force's model at each step's start, closures: every grasp closure (contact.close_on) in all of them")
 
 

@@ -9,6 +9,7 @@ variables:
   palm.wall_thickness: [0.7, 1.6]
   palm.dome_rise: [6.0, 10.0]
   palm.rim_thickness: [0.6, 1.5]
+  palm.outer_diameter: [31.0, 36.0]
 targets:
   trigger_force_N: {min: 0.02, max: 0.05}
   bistability_margin: {min: 0.15}

@@ -9,7 +9,7 @@ variables:
   palm.wall_thickness: [1.0, 2.5]
   palm.dome_rise: [9.0, 15.0]
   palm.rim_thickness: [0.8, 2.0]
-  palm.chamber_height: [16.0, 24.0]
+  palm.outer_diameter: [46.0, 56.0]
   joint.thickness: [2.0, 4.0]
 targets:
   trigger_force_N: {min: 0.15}

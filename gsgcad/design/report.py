@@ -99,15 +99,18 @@ def _mapping(out: Outcome) -> list[str]:
     applied to it and the value verified at the other level, and the time the verifications took."""
     level = out.optimum.models[0]["level"]
     L = ["", f"## Space mapping (the arch solve corrected to the {level} level)", "",
-         f"Each round solves at the arch level with every target's value corrected (times the factor, plus "
-         f"the shift) so it equals the {level} level's at the last round's design, then verifies there.", "",
+         f"Each round solves at the arch level with every target's value and the objective's corrected (times "
+         f"the factor, a power law in the variables, plus the shift) so it equals the {level} level's at the last "
+         f"design verified, then verifies there; `start` is the start's verification, where the first correction "
+         f"was formed (its exponents by differences over each variable).", "",
          f"| round | target | arch value (solve) | factor | shift | {level} value |", "|---|---|---|---|---|---|"]
     for r in out.mapping:
         for k, c in r["correction"].items():
             L.append(f"| {r['round']} | `{k}` | {value_text(r['model'].get(k))} | {c['factor']:.4g} | "
                      f"{value_text(c['shift'])} | {value_text(r['verified'].get(k))} |")
     t = sum(r["verify_time_s"] for r in out.mapping)
-    L += ["", f"{len(out.mapping)} rounds; the {level}-level verifications took {t:.1f} s of the {out.wall_time_s:.1f} s."]
+    L += ["", f"{len(out.mapping)} verifications (the start's included); the {level}-level verifications took {t:.1f} s "
+          f"of the {out.wall_time_s:.1f} s."]
     return L
 
 

@@ -13,10 +13,11 @@ limits: {min_wall: 0.6, max_diameter: 60}     # mm: thinnest wall variable, larg
 solver: {elements: 32, verify_tolerance: 0.005, gp_samples: 0}
         # the local solve's arch elements, the verification's relative tolerance, and the size
         # of the sample that fits the GP start (0: start from the base design)
-verify: {level: shell}
-        # the level the optimum is verified at: arch (the solve's own model, the default) or
-        # shell (its model-form error 0.036 against the reference, the arch's 0.94): the solve
-        # stays at the arch, its metrics shifted by the shell-minus-arch difference (space mapping)
+verify: {level: arch}
+        # the level the optimum is verified at: shell (the default: its model-form error 0.036
+        # against the reference, the arch's 0.94; the level `gsgcad analyze` answers at the
+        # templates' tolerance), the solve staying at the arch with its metrics corrected to the
+        # shell's (space mapping), or arch (the solve's own model)
 ```
 """
 
@@ -27,6 +28,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Literal
 
+import numpy as np
 from annotated_types import Ge, Gt, Le, Lt
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
@@ -107,7 +109,7 @@ class Solver(_Model):
 class Verify(_Model):
     """The model level the optimum is verified at (its targets must hold there)."""
 
-    level: Literal["arch", "shell"] = "arch"
+    level: Literal["arch", "shell"] = "shell"
 
 
 class RunModel(_Model):
@@ -147,6 +149,12 @@ class Run:
     @property
     def targets(self) -> dict[str, Bound]:
         return dict(self.model.targets)
+
+    def box(self) -> tuple[np.ndarray, np.ndarray]:
+        """Lower and upper bounds (mm) of the variables, in their order, a wall's lower one raised to
+        `limits.min_wall`: a design thinner than that is not one the run may return or start from."""
+        lo = [max(a, self.model.limits.min_wall) if p in WALLS else a for p, (a, _) in self.model.variables.items()]
+        return np.array(lo, float), np.array([b for _, b in self.model.variables.values()], float)
 
 
 def _field_range(path: str) -> tuple[float, float, bool, bool] | str:

@@ -109,6 +109,14 @@ def _used(run: Run) -> list[str]:
     return list(run.targets) + ([run.model.objective.name] if run.model.objective else [])
 
 
+def mapped(run: Run) -> list[str]:
+    """The metrics a verification corrects: every target, and the objective if it is a metric (at
+    another level than the arch's the optimum of the corrected objective is that level's, not the arch's)."""
+    ob = run.model.objective
+    extra = [ob.name] if ob is not None and ob.name not in run.variables and ob.name not in run.targets else []
+    return list(run.targets) + extra
+
+
 def grasped(run: Run) -> list[str]:
     """The scene objects whose metrics the run's targets or objective use, sorted."""
     return sorted({split(n)[1] for n in _used(run) if split(n)[0] in HOLD_METRICS})
@@ -121,16 +129,25 @@ def corner_bias(bias: dict, name: str, ci: int) -> float:
 
 
 def corner_scale(bias: dict, name: str, ci: int) -> float:
-    """The factor on the solve's value of target `name` at corner ci (as `corner_bias`; else 1):
-    a correction by the verified over the solve's value, for a level whose values differ from the
-    arch's by a factor more than by an offset (the shell's forces are about 2.5 times the arch's)."""
-    return bias.get((name, ci, SCALE), bias.get((name, SCALE), 1.0))
+    """The log of the factor's constant on the solve's value of target `name` at corner ci (as
+    `corner_bias`; else 0): a correction by the verified over the solve's value, for a level whose
+    values differ from the arch's by a factor more than by an offset (the shell's forces are about
+    2.5 times the arch's)."""
+    return bias.get((name, ci, SCALE), bias.get((name, SCALE), 0.0))
 
 
 def corner_slope(bias: dict, name: str, ci: int, nv: int) -> np.ndarray:
-    """The gradient of that factor over the nv design variables (as `corner_scale`; else 0): the
-    factor at design x is corner_scale + corner_slope · x."""
+    """That factor's exponents over the nv design variables (as `corner_scale`; else 0)."""
     return np.asarray(bias.get((name, ci, SLOPE), bias.get((name, SLOPE), np.zeros(nv))), float)
+
+
+def corner_factor(bias: dict, name: str, ci: int, x):
+    """The factor at design x (mm): exp(corner_scale) · Π xᵢ^gᵢ, a monomial as the metrics' own
+    scaling laws (`gp_start`): the two levels' metrics scale with different powers of a thickness
+    (a barrier about t^6.5 at the arch), so their ratio is a power law, not a line. The NLP holds
+    the same expression in its parameters (`_build`)."""
+    scale, slope = corner_scale(bias, name, ci), corner_slope(bias, name, ci, x.shape[0])
+    return math.exp(scale + float(slope @ np.log(np.asarray(x, float))))
 
 
 def spread(value, e_rel: float, side: str):
@@ -164,9 +181,7 @@ class Sand:
         self.run, self.lay, self.robust = run, lay, robust
         self.paths = needed(run)
         self.names = list(run.variables)
-        lo = np.array([run.variables[n][0] for n in self.names])
-        self.hi = np.array([run.variables[n][1] for n in self.names])
-        self.lo = np.array([max(v, run.model.limits.min_wall) if n in WALLS else v for n, v in zip(self.names, lo)])
+        self.lo, self.hi = run.box()
         # the nominal design first (its metrics are the ones reported), then the box's corners
         box = corners(run) if robust else [{}]
         self.corners = [{}] + (box if box != [{}] else [])
@@ -218,7 +233,7 @@ class Sand:
         s_ref = ca.SX.sym("s_ref", nv)
         # the verification's correction of each target at each corner (the coarser arch's error
         # differs between the corners of a box: thin walls converge slower)
-        bias = {(n, ci): ca.SX.sym(f"bias_{n}_{ci}") for n in self.run.targets for ci in range(len(self.corners))}
+        bias = {(n, ci): ca.SX.sym(f"bias_{n}_{ci}") for n in mapped(self.run) for ci in range(len(self.corners))}
         factor = {(n, ci): ca.SX.sym(f"factor_{n}_{ci}") for n, ci in bias}
         slope = {(n, ci): ca.SX.sym(f"slope_{n}_{ci}", nv) for n, ci in bias}
         open_bias = ca.SX.sym("bias_opening")  # rad: the verified finger opening minus the solve's
@@ -315,7 +330,7 @@ class Sand:
                 self.slack_names.append((name, side))
                 scale = max(abs(bound), 1e-9)
                 for ci, m in enumerate(metrics_by_corner):
-                    val = self._worst(name, m, side) * (factor[(name, ci)] + ca.dot(slope[(name, ci)], x)) \
+                    val = self._worst(name, m, side) * ca.exp(factor[(name, ci)] + ca.dot(slope[(name, ci)], ca.log(x))) \
                         + bias[(name, ci)]
                     g.append((val - bound) / scale + (sl if side == "min" else -sl))
                     lbg.append(0.0 if side == "min" else -np.inf)
@@ -344,7 +359,9 @@ class Sand:
         self.metric_keys = sorted(nominal)
         self.fun_metrics = ca.Function("metrics", [z, pvec], [ca.horzcat(*[ca.vertcat(*[m[k] for k in self.metric_keys])
                                                                      for m in metrics_by_corner])])
-        raw = self._objective(x, nominal)
+        om = self._mapped_objective()
+        raw = self._objective(x, nominal, *((ca.exp(factor[(om, 0)] + ca.dot(slope[(om, 0)], ca.log(x))), bias[(om, 0)])
+                                            if om else ()))
         # the objective in units of its start value, so PENALTY weighs violations the same in every run
         self.size = size
         z0, p0 = self._initial(guesses, self._start(), {})
@@ -433,14 +450,20 @@ class Sand:
             return spread(value, self.e_rel, side)
         return value
 
-    def _objective(self, x, metrics):
+    def _mapped_objective(self) -> str | None:
+        """The objective's metric if it is one (it has a correction then), else None."""
+        ob = self.run.model.objective
+        return None if ob is None or ob.name in self.names else ob.name
+
+    def _objective(self, x, metrics, factor=1.0, shift=0.0):
+        """The signed objective; a metric's value corrected (times `factor`, plus `shift`) as a target's."""
         ob = self.run.model.objective
         if ob is None:
             return ca.SX(0.0)
         if ob.name in self.names:
             i = self.names.index(ob.name)
             return ob.sign * x[i]
-        return ob.sign * metrics[ob.name]
+        return ob.sign * (metrics[ob.name] * factor + shift)
 
     def _rules(self, x, offsets) -> list:
         """Every rule of `spec.GripperSpec` that the variables can move, as g(x) >= 0 (mm), at the
@@ -477,16 +500,17 @@ class Sand:
         the metrics of the nominal design and of each corner: what a trust-region step must improve."""
         ob = self.run.model.objective
         f = 0.0
-        if ob is not None:
-            f = ob.sign * (x[self.names.index(ob.name)] if ob.name in self.names else metrics[0][ob.name])
+        if ob is not None and ob.name in self.names:
+            f = ob.sign * x[self.names.index(ob.name)]
+        elif ob is not None:
+            f = ob.sign * (metrics[0][ob.name] * corner_factor(bias, ob.name, 0, x) + corner_bias(bias, ob.name, 0))
         total = f / self.obj_scale
         for name, b in self.run.targets.items():
             for side, bound in (("min", b.min), ("max", b.max)):
                 if bound is None:
                     continue
                 short = max((bound - v if side == "min" else v - bound) / max(abs(bound), 1e-9) for v in
-                            (self._worst(name, m, side) * (corner_scale(bias, name, ci) + corner_slope(
-                                bias, name, ci, len(x)) @ np.asarray(x, float)) + corner_bias(bias, name, ci)
+                            (self._worst(name, m, side) * corner_factor(bias, name, ci, x) + corner_bias(bias, name, ci)
                              for ci, m in enumerate(metrics)))
                 total += PENALTY * max(short, 0.0)
         return total
@@ -500,7 +524,7 @@ class Sand:
         return self.lay.S
 
     def _bias_keys(self) -> list[tuple[str, int]]:
-        return [(n, ci) for n in self.run.targets for ci in range(len(self.corners))]
+        return [(n, ci) for n in mapped(self.run) for ci in range(len(self.corners))]
 
     def _start(self) -> np.ndarray:
         return np.clip([spec_value(self.run.base, n) for n in self.names], self.lo, self.hi)
@@ -548,10 +572,10 @@ class Sand:
 
     # --- solving ------------------------------------------------------------------------------
     def solve(self, guesses: dict[str, dict[str, Guess]], x: np.ndarray, radius: float,
-              bias: dict, at_corners: dict | None = None, first: dict[str, str] | None = None
-              ) -> SolveResult:
+              bias: dict, at_corners: dict | None = None, first: dict[str, str] | None = None,
+              box: tuple[np.ndarray, np.ndarray] | None = None) -> SolveResult:
         """Solve from `guesses` at design x (mm), the design confined to ±radius (a fraction of
-        each variable's range) around x; `bias` is added to the casadi value of each target;
+        each variable's range) around x and, given `box` (lower and upper bounds, mm), inside it; `bias` corrects the casadi value of each target and of the objective (`mapped`);
         `first` overrides which opening candidate a path meets first."""
         t0 = time.perf_counter()
         self.first = self._first(guesses, first or {})
@@ -561,7 +585,8 @@ class Sand:
         lbx = np.full(z0.size, -np.inf)
         ubx = np.full(z0.size, np.inf)
         sc = self._scaled(x)
-        lbx[:nv], ubx[:nv] = np.maximum(sc - radius, 0.0), np.minimum(sc + radius, 1.0)
+        lo, hi = (0.0, 1.0) if box is None else (self._scaled(box[0]), self._scaled(box[1]))
+        lbx[:nv], ubx[:nv] = np.maximum(sc - radius, np.maximum(lo, 0.0)), np.minimum(sc + radius, np.minimum(hi, 1.0))
         lbx[self.size:] = 0.0
         sol = self.solver(x0=z0, p=p0, lbx=lbx, ubx=ubx, lbg=self.lbg, ubg=self.ubg)
         stats = self.solver.stats()

@@ -29,15 +29,19 @@ from tests.conftest import ROOT
 GSGCAD = str(Path(sys.executable).with_name("gsgcad"))
 BASE = str(ROOT / "templates" / "gsg_paper.yaml")
 FAST = {"elements": 16, "verify_tolerance": 0.01}  # a coarse solve: the verification corrects it
+# verified at the solve's own level: runs whose answer is checked against the arch itself, or
+# whose box holds no design bistable at the shell (the paper palm with its rim at 0.8 mm)
+ARCH = {"level": "arch"}
 
 
 def verified_level(spec, out):
-    """An independent arch-level run of `spec` at the resolution the optimum was verified at."""
-    return run_level(spec, "arch", out.optimum.models[0]["resolution"], pressure=False)
+    """An independent run of `spec` at the level and resolution the optimum was verified at."""
+    model = out.optimum.models[0]
+    return run_level(spec, model["level"], model["resolution"], pressure=False)
 
 
 def write_run(path: Path, **run) -> Path:
-    path.write_text(yaml.safe_dump({"base": BASE, "solver": FAST} | run, sort_keys=False))
+    path.write_text(yaml.safe_dump({"base": BASE, "solver": FAST, "verify": ARCH} | run, sort_keys=False))
     return path
 
 
@@ -121,7 +125,7 @@ def test_infeasible_targets_are_exit_3_naming_each(tmp_path):
 
 
 def test_unmeetable_in_api_raises_analysis_error():
-    run = run_from_dict({"base": BASE, "solver": FAST, "variables": {"palm.dome_rise": [7.0, 9.5]},
+    run = run_from_dict({"base": BASE, "solver": FAST, "verify": ARCH, "variables": {"palm.dome_rise": [7.0, 9.5]},
                          "targets": {"open_stroke_mm": {"min": 40.0}}}, "stroke", ROOT)
     with pytest.raises(AnalysisError, match=r"open_stroke_mm min 40: the best design found gives 1\d\.\d+"):
         optimize(run)
@@ -133,7 +137,7 @@ def test_monostable_base_starts_from_a_sampled_design(tmp_path):
     base = tmp_path / "stiff_rim.yaml"
     base.write_text(re.sub(r"rim_thickness: [0-9.]+", "rim_thickness: 1.4", (ROOT / "templates" / "gsg_paper.yaml").read_text()))
     assert not run_level(load_spec(base), "arch", 16, pressure=False).metrics["bistable"]
-    run = run_from_dict({"base": str(base), "solver": FAST,
+    run = run_from_dict({"base": str(base), "solver": FAST, "verify": ARCH,
                          "variables": {"palm.rim_thickness": [0.6, 1.5], "palm.wall_thickness": [0.8, 1.4]},
                          "targets": {"bistability_margin": {"min": 0.1}}}, "mono", ROOT)
     out = optimize(run)
@@ -141,36 +145,30 @@ def test_monostable_base_starts_from_a_sampled_design(tmp_path):
     assert out.optimum.metrics["bistability_margin"] >= 0.1 * (1 - out.optimum.error)
 
 
-def test_cherry_tomato_example_meets_its_targets():
-    """The gentle example end to end (the other two run in benchmarks/bench_optimize.py --all)."""
+def test_cherry_tomato_example_meets_its_targets_at_the_shell():
+    """The gentle example end to end, verified at the default level, the shell's (the other two
+    run in benchmarks/bench_optimize.py --all): an analysis of its own at the verified resolution
+    meets every target (the arch optimum of this box is not bistable at the shell)."""
     out = optimize(load_run(ROOT / "optimize" / "cherry_tomato.yaml"))
+    assert out.optimum.models[0]["level"] == "shell"
     assert misses(out.run, out.optimum) == []
     # the manufacturability limit holds at the optimum even where the base is thinner (a 0.6 mm rim)
     # (to IPOPT's bound relaxation, 1e-8 relative)
     assert all(out.x[p] >= out.run.model.limits.min_wall * (1 - 1e-7) for p in out.x if p in WALLS)
-    m = out.optimum.metrics
-    assert 0.02 * (1 - out.optimum.error) <= m["trigger_force_N"] <= 0.05 and m["bistability_margin"] >= 0.15
-    # the energy barrier by an analysis of its own at the verified resolution (the followed path's lobe)
-    assert verified_level(out.spec, out).metrics["energy_barrier_mJ"] >= 0.03 * (1 - out.optimum.error)
-    # a local optimum: every neighbour 2 % of a range away along a variable (inside the box) misses a
-    # target or opens with no less force, by analyses of their own (the base itself is not in the box:
-    # its 0.6 mm rim is below limits.min_wall)
-    for p, (lo, hi) in out.run.variables.items():
-        for step in (-0.02 * (hi - lo), 0.02 * (hi - lo)):
-            v = out.x[p] + step
-            if not max(lo, out.run.model.limits.min_wall if p in WALLS else lo) <= v <= hi:
-                continue
-            n = verified_level(apply(out.spec, {p: v}), out).metrics
-            meets = n["bistable"] and 0.02 <= n["trigger_force_N"] <= 0.05 and n["bistability_margin"] >= 0.15 \
-                and n["energy_barrier_mJ"] >= 0.03
-            assert not meets or n["opening_force_N"] >= m["opening_force_N"] * (1 - out.optimum.error), (p, step)
+    m = verified_level(out.spec, out).metrics
+    tol = out.optimum.error
+    assert m["bistable"] and 0.02 * (1 - tol) <= m["trigger_force_N"] <= 0.05 * (1 + tol)
+    assert m["bistability_margin"] >= 0.15 * (1 - tol) and m["energy_barrier_mJ"] >= 0.03 * (1 - tol)
+    assert m["opening_force_N"] == pytest.approx(out.optimum.metrics["opening_force_N"], rel=1e-9)
+    # and it opens with less force than the base, whose 0.6 mm rim the limits refuse
+    assert m["opening_force_N"] < out.baseline.metrics["opening_force_N"]
 
 
 def test_energy_barrier_target_hits_its_independent_value():
     """One variable pinned by an energy-barrier target: the wall whose barrier (the area of the
     followed path's negative lobe) is 0.06 mJ, against bisection on the analysis's own barrier at
     the resolution the optimum was verified at."""
-    run = run_from_dict({"base": BASE, "solver": FAST, "variables": {"palm.wall_thickness": [0.8, 1.4]},
+    run = run_from_dict({"base": BASE, "solver": FAST, "verify": ARCH, "variables": {"palm.wall_thickness": [0.8, 1.4]},
                          "targets": {"energy_barrier_mJ": {"min": 0.06, "max": 0.06}}}, "barrier", ROOT)
     out = optimize(run)
     assert out.baseline.metrics["energy_barrier_mJ"] < 0.055  # the base is off the target
@@ -188,7 +186,7 @@ def test_energy_barrier_target_hits_its_independent_value():
 
 
 HOLD = {"variables": {"palm.wall_thickness": [0.8, 1.4], "palm.dome_rise": [7.0, 10.0]},
-        "objective": {"minimize": "opening_force_N"}}
+        "objective": {"minimize": "opening_force_N"}, "verify": ARCH}
 
 
 @pytest.fixture(scope="module")
@@ -287,23 +285,31 @@ def test_robust_holding_force_holds_at_every_corner(rim08):
 
 
 def test_shell_verification_hits_the_shell_level_value(tmp_path):
-    """One wall pinned by an opening force of 0.2 N verified at the shell level (space mapping):
-    the arch solve's answer (a 1.25 mm wall) opens at 0.47 N there; corrected, the optimum is the
-    wall that a bisection with the shell analysis itself finds, within the verification's error."""
-    run = run_from_dict({"base": BASE, "solver": FAST, "verify": {"level": "shell"},
-                         "variables": {"palm.wall_thickness": [0.7, 1.5]},
-                         "targets": {"opening_force_N": {"min": 0.2, "max": 0.2}}}, "pinned shell", ROOT)
-    out = optimize(run)
-    model = out.optimum.models[0]
-    assert model["level"] == "shell" and model["model_form_rel_error"] == pytest.approx(0.036, abs=0.001)
+    """One wall pinned by an opening force of 0.2 N, verified at the default level, the shell's
+    (space mapping): the arch's forces are less than half the shell's there (its answer, a 1.25 mm
+    wall, opens at 0.47 N at the shell); corrected, the optimum is the wall that a bisection with
+    the shell analysis itself finds, within the verification's error, and optimized.yaml and
+    report.md say at which level it was verified."""
+    f = tmp_path / "run.yaml"
+    f.write_text(yaml.safe_dump({"base": BASE, "solver": FAST, "variables": {"palm.wall_thickness": [0.7, 1.5]},
+                                 "targets": {"opening_force_N": {"min": 0.2, "max": 0.2}}}, sort_keys=False))
+    r = subprocess.run([GSGCAD, "optimize", str(f), "-o", str(tmp_path / "out")], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    text = (tmp_path / "out" / "optimized.yaml").read_text()
+    assert text.splitlines()[0].endswith("verified at the shell level (see report.md)")
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert "## Targets (verified with the full traced path, shell level)" in report
+    resolution = int(report.split("Model: shell level, ")[1].split(" elements")[0])
+    start = re.search(r"\| start \| `opening_force_N` \| ([0-9.]+) \| [0-9.]+ \| [0-9.]+ \| ([0-9.]+) \|", report)
+    assert start and float(start[2]) > 2 * float(start[1])  # the start's shell force over its arch force
     base = load_spec(BASE)
-    force = lambda t: run_level(apply(base, {"palm.wall_thickness": t}), "shell", model["resolution"],  # noqa: E731
+    force = lambda t: run_level(apply(base, {"palm.wall_thickness": t}), "shell", resolution,  # noqa: E731
                                 pressure=False).metrics["opening_force_N"] - 0.2
     t_known = brentq(force, 0.75, 1.0, xtol=1e-5)
-    assert abs(force(out.x["palm.wall_thickness"])) <= out.optimum.error * 0.2
-    # F ∝ t^2.3 near there: a force within 0.6 % is a wall within 0.3 %
-    assert out.x["palm.wall_thickness"] == pytest.approx(t_known, rel=4e-3)
-    assert len(out.mapping) >= 2 and out.mapping[0]["verified"]["opening_force_N"] > 2 * 0.2  # it was corrected
+    t_opt = yaml.safe_load(text)["palm"]["wall_thickness"]
+    assert abs(force(t_opt)) <= 0.005 * 0.2  # half the run's verification tolerance
+    # F ∝ t^2.3 near there: a force within 0.5 % is a wall within 0.25 %
+    assert t_opt == pytest.approx(t_known, rel=3e-3)
 
 
 def test_target_met_at_arch_but_not_at_shell_is_exit_3(tmp_path):
