@@ -81,9 +81,10 @@ def main():
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--all", action="store_true", help="also the other examples (once each)")
     args = ap.parse_args()
-    # the run files' own level (the shell by default), then the same run verified at the arch: the baseline
-    cases = [("strong_200g", False, None, args.repeat), ("strong_200g", True, None, args.repeat),
-             ("strong_200g", False, "arch", args.repeat)]
+    # the run file as it is (verified at the shell, the default: its start always from shell samples), then
+    # the same run verified at the arch (the baseline), from the base and from a 16-sample arch GP start
+    cases = [("strong_200g", False, None, args.repeat), ("strong_200g", False, "arch", args.repeat),
+             ("strong_200g", True, "arch", args.repeat)]
     if args.all:
         cases += [("cherry_tomato", False, None, 1), ("large_54mm", False, None, 1)]
     print(f"{'run':<15}{'GP':>4}{'vars':>5}{'tgts':>5}{'level':>6}{'median s':>10}{'rounds':>7}{'solves':>7}{'IPOPT it':>9}{'f ev':>6}"
@@ -100,13 +101,16 @@ def main():
         rows = [one(run) for _ in range(repeat)]
         med = statistics.median(r["wall"] for r in rows)
         r = rows[0]  # deterministic: the counts are the same every time
-        print(f"{name:<15}{'yes' if gp else 'no':>4}{len(run.variables):>5}{len(run.targets):>5}{r['level']:>6}{med:>10.1f}"
+        shell = run.model.verify.level == "shell"
+        start = f"{max(run.model.solver.gp_samples, opt.SHELL_SAMPLES)}s" if shell else f"{run.model.solver.gp_samples}a"
+        print(f"{name:<15}{start:>4}{len(run.variables):>5}{len(run.targets):>5}{r['level']:>6}{med:>10.1f}"
               f"{r['rounds']:>7}"
               f"{r['solves']:>7}{r['iterations']:>9}{r['f']:>6}{r['hess']:>8}{r['solve_s']:>8.1f}{r['builds']:>5}"
               f"{r['build_s']:>8.1f}{r['traces']:>7}"
               f"{r['trace_s']:>8.1f}{r['verify']:>7}{r['verify_s']:>9.1f}{r['levels']:>6}{r['level_s']:>7.1f}{r['fits']:>5}{r['fit_s']:>6.1f}"
               f"{r['closures']:>9}{r['closure_s']:>10.1f}")
-    print("goal: a five-variable run with three targets <= 30 s (strong_200g: five variables, four targets, one a "
+    print("GP: the start's samples (s: shell, a: arch; 0a: the base); "
+          "goal: a five-variable run with three targets <= 30 s (strong_200g: five variables, four targets, one a "
           "holding force); NLPs: SAND problems built (casadi generates each one's exact derivatives once); traces: warm starts and step checks (each traces every corner's paths and closes on the "
           "grasped objects), verify: full-path analyses (baseline, start and every round), rounds: verifications of the "
           "space mapping (the start's included), runs: level runs (arch or shell traces of analysis.palm.run_level), fits: closure fits of the holding "

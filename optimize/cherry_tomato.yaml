@@ -3,7 +3,12 @@
 # (a bistability margin, and an energy barrier: the work that snaps the open palm shut must exceed
 # what a jolt of the arm on its way to the fruit gives it, of the order of the kinetic energy of the
 # three open fingers, about 1.4 g of silicone, at 0.2 m/s: 0.03 mJ), and open with as little force
-# as possible. Base: the paper's 31 mm gripper. Lengths mm, forces N, energies mJ.
+# as possible. Base: the paper's 31 mm gripper. Lengths mm, forces N, energies mJ. Verified at the
+# shell level (the default). The palm may grow past the paper's 31 mm (its 28 mm fingers still close
+# up to about 35.6 mm, a spec rule): at the shell no 31 mm palm with a rim of at least limits.min_wall
+# (0.7 mm) reaches the margin or the barrier (on a grid of wall 0.7-1.4 mm, rise 7-10 mm at 16
+# elements the best margin is 0.11 and the best barrier 0.019 mJ; a rim of 0.8 mm is monostable),
+# while the margin grows with the diameter.
 base: ../templates/gsg_paper.yaml
 variables:
   palm.wall_thickness: [0.7, 1.6]
@@ -16,6 +21,3 @@ targets:
   energy_barrier_mJ: {min: 0.03}
 objective: {minimize: opening_force_N}
 limits: {min_wall: 0.7}
-# with the barrier the box holds two local optima, a shallow dome and a deep one (opening force
-# 0.1245 and 0.1273 N at the verification): the GP start of 16 samples lands by the shallow one
-solver: {gp_samples: 16}

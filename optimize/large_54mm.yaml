@@ -1,6 +1,8 @@
 # A large gripper for a 54 mm object: a wider palm (at most 60 mm, fingers lengthened to still close)
 # whose open stroke swings the fingers wide, bistable with margin, and robust to ±0.1 mm of wall
 # thickness and ±10 % of the silicone's modulus. Base: the 46 mm template. Lengths mm, forces N.
+# Verified at the shell level (the default; the arch's stroke is 5 mm longer, its forces a third of
+# the shell's).
 base: ../templates/large_50.yaml
 variables:
   palm.outer_diameter: [46.0, 60.0]
@@ -16,6 +18,3 @@ targets:
 objective: {minimize: opening_force_N}
 limits: {min_wall: 0.8, max_diameter: 60.0}
 robust: {palm.wall_thickness: 0.1, E_rel: 0.1}
-# the targets must hold at the shell level (model-form error 0.036; the arch's 0.94: its stroke is
-# 5 mm longer, its forces a third of the shell's): the arch solve's values corrected to it (space mapping)
-verify: {level: shell}

@@ -3,7 +3,10 @@
 # finger-tip push can still give, and a holding force of twice the weight (2 x 0.2 kg x 9.81 = 3.9 N)
 # on the base scene's 50 mm ball, the weight's stand-in (the holding force is the axial pull the
 # grasp balances, the object's own weight included). Five variables, four targets. Base: the 46 mm
-# template. Lengths mm, forces N.
+# template. Lengths mm, forces N. Verified at the shell level (the default). The palm's diameter is a
+# variable and its chamber height not: at the shell no 46 mm palm with walls of at least 1 mm reaches
+# a margin of 0.2 (the best of 400 Latin-hypercube designs of the box with rims of 1.0-1.3 mm: 0.13,
+# 16 elements), the margin grows with the diameter, and the chamber height barely moves the path.
 base: ../templates/large_50.yaml
 variables:
   palm.wall_thickness: [1.0, 2.5]

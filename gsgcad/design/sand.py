@@ -77,6 +77,8 @@ FORCE_LIKE = {"opening_force_N", "trigger_force_N", "opening_pressure_kPa", "clo
 PENALTY = 100.0   # weight of a normalised target violation against the normalised objective
 RULE_GAP = 1e-3   # mm kept between the optimum and a spec rule's limit (strict inequalities)
 REGULARISE = 1e-6  # pulls variables no metric depends on to their start (a unique optimum)
+MAX_ITER = 100     # IPOPT iterations of one solve: converged solves take 8-50 (one in 20 up to 115 on the
+                   # examples); one that has not is a trust-region step the re-trace refuses anyway
 
 
 @dataclass
@@ -373,7 +375,7 @@ class Sand:
         self.lbg, self.ubg = np.array(lbg), np.array(ubg)
         self.solver = ca.nlpsol("sand", "ipopt", {"x": z, "p": pvec, "f": obj, "g": ca.vertcat(*g)}, {
             "print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes", "ipopt.tol": 1e-9,
-            "ipopt.max_iter": 300, "ipopt.mu_strategy": "adaptive",
+            "ipopt.max_iter": MAX_ITER, "ipopt.mu_strategy": "adaptive",
         })
 
     def _tangent_times(self, P, u, lam, path, vec):
