@@ -22,9 +22,9 @@
    At the arch, otherwise the difference between the verified and the casadi value is added to
    the solve's metric (the casadi model is the coarser arch) and it solves again. At the shell
    (output space mapping) each target's value in the solve, and the objective's, is multiplied by
-   a factor, the shell's value over the arch's, first order in the variables (`_correct`): formed
-   at the start, its gradient by differences there (`_slopes`; the two levels' trends can be
-   opposite), then by Broyden's update from each verified design; the solves stay within a box
+   a factor, the shell's value over the arch's, a power law in the variables (`_correct`,
+   `sand.corner_factor`): formed at the start, its exponents by differences there (`_slopes`; the
+   two levels' trends can be opposite), then by Broyden's update from each verified design; the solves stay within a box
    around the last verified design (MAP_TRUST, halved when the solve lands where the shell lacks a
    point or the shell's merit is worse: `_merit`), and the rounds go on until a design meeting the
    targets improves the objective by less than MAP_CONVERGED. At most MAX_ROUNDS rounds; still
@@ -50,7 +50,7 @@ from gsgcad.analysis.palm_arch import arch_case
 from gsgcad.analysis.palm_drive import finger_drive
 from gsgcad.design.arch_casadi import layout
 from gsgcad.design.gp_start import gp_start
-from gsgcad.design.run import WALLS, Run, apply, spec_value
+from gsgcad.design.run import Run, apply, spec_value
 from gsgcad.design.grasp_model import FIT_SPAN, HOLD_METRICS, fit, split
 from gsgcad.design.sand import (FORCE_LIKE, METRIC_ROLES, OPEN_BIAS, PENALTY, SCALE, SLOPE, Sand, SolveResult, corner_bias,
                                 corner_factor, corners, grasped, mapped, needed, spread, swapped)
@@ -370,8 +370,8 @@ def _map(run: Run, bias: dict, ver: Verified, model: dict, x: np.ndarray, seen: 
         bias[OPEN_BIAS] = math.radians(ver.metrics["finger_opening_deg"] - model["finger_opening_deg"])
 
 
-def _slopes(run: Run, lay, x: np.ndarray, model: dict, ver: Verified, bias: dict, seen: dict) -> None:
-    """Make the start's correction first order: each factor's gradient by differences over each
+def _slopes(run: Run, lay, x: np.ndarray, ver: Verified, bias: dict, seen: dict) -> None:
+    """Make the start's correction first order: each factor's exponents by differences over each
     variable (a step of SLOPE_STEP of its range, into the box) of the arch's warm start and the
     verified level's run at the start's resolution. Without it the first solve follows the arch's
     trends, which at the shell can be the opposite (strong_200g: a thicker wall raises the arch's
@@ -456,7 +456,7 @@ def optimize(run: Run) -> Outcome:
         model = guess_metrics(guesses, lay)
         mapping.append(_record(run, "start", model, ver, bias, x, 0.0))
         _map(run, bias, ver, model, x, seen)
-        _slopes(run, lay, x, model, ver, bias, seen)
+        _slopes(run, lay, x, ver, bias, seen)
         ob = run.model.objective
         scale = 1.0 if ob is None else abs(x[names.index(ob.name)] if ob.name in names else ver.metrics[ob.name]) or 1.0
     if corners(run) != [{}]:
@@ -519,11 +519,11 @@ def _correct(bias: dict, key, verified: float, model: float, x: np.ndarray, seen
     `seen` (a verification at another level, whose values are about a multiple of the arch's),
     the factor verified / model, unless the two differ in sign (a metric that crosses zero there,
     as a closing pressure may: a factor would flip its bound). The factor varies over the designs
-    (the shell's forces are 2.3 times the arch's at a 1.25 mm wall, 3.2 times at 0.82 mm): past
-    the first round it is first order, c(x) = c + g·(x − x_k), g by Broyden's update from the
-    factors of the rounds before (`seen`: key -> (x, factor, g), updated here); a zeroth-order
-    factor converges only linearly (a fifth of the shortfall per round there). The factor is a
-    monomial (`sand.corner_factor`), so `seen` and the update are of its log over log x."""
+    (the shell's forces are 2.3 times the arch's at a 1.25 mm wall, 3.2 times at 0.82 mm), so it
+    is a power law, log c(x) = log c_k + g·(log x − log x_k) (`sand.corner_factor`), g by Broyden's
+    update from the factors of the designs before (`seen`: key -> (x, log factor, g), updated here;
+    the start's g by differences, `_slopes`); a zeroth-order factor converges only linearly (a
+    fifth of the shortfall per round there)."""
     factor_key, slope_key = ((key, k) if isinstance(key, str) else (*key, k) for k in (SCALE, SLOPE))
     if seen is None or verified * model <= 0:
         for k in (factor_key, slope_key):

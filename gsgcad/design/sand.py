@@ -45,7 +45,7 @@ from gsgcad.analysis.palm_drive import drive_terms
 from gsgcad.design.arch_casadi import PALM_FIELDS, ArchLayout, palm_vector, residual
 from gsgcad.design.barrier import BRANCH, UNSTABLE, energy, is_lobe, node_travels, pieces
 from gsgcad.design.grasp_model import ELASTIC, HOLD_METRICS, holding, n_params, split
-from gsgcad.design.run import WALLS, Run, spec_value
+from gsgcad.design.run import Run, spec_value
 from gsgcad.design.warm import Guess, opening_role
 
 OPEN_BIAS = "finger opening, rad"  # the bias key of the verified minus the solve's finger opening
