@@ -310,10 +310,17 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     try:
         args = _parser().parse_args(argv)
-        return args.run(args)
+        code = args.run(args)
+        sys.stdout.flush()  # here, so a closed pipe is caught below, not at interpreter exit
+        return code
     except InputError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     except AnalysisError as e:
         print(f"analysis failed: {e}", file=sys.stderr)
         return 3
+    except BrokenPipeError:
+        # the reader (`| head`) left: not an error of ours; stdout is dropped so Python's exit
+        # flush does not raise again
+        sys.stdout = None
+        return 0

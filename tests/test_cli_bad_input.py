@@ -141,3 +141,19 @@ def test_generated_unknown_keys(key, section):
         spec_from_dict(d)
     where = f"{section}.{key}" if section else key
     assert str(e.value) == f"spec: {where}: unknown key"
+
+
+def test_reader_that_leaves_early_gets_no_traceback(tmp_path):
+    """`gsgcad ... | head` closes the pipe before the output is written: quiet exit 0."""
+    import subprocess
+    import sys
+
+    from gsgcad.mechanics.examples import lee_frame
+
+    case = tmp_path / "lee.json"
+    case.write_text(json.dumps(lee_frame(5)))
+    p = subprocess.Popen([sys.executable, "-m", "gsgcad", "frame", str(case), "--json"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=ROOT)
+    p.stdout.close()
+    err = p.stderr.read().decode()
+    assert p.wait() == 0 and err == "", err
