@@ -17,6 +17,7 @@ from pathlib import Path
 import gsgcad.analysis.grasp as grasp
 import gsgcad.design.grasp_model as grasp_model
 import gsgcad.design.optimize as opt
+import gsgcad.design.verification as verification
 from gsgcad.design.run import load_run
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -45,8 +46,8 @@ class Counter:
 
 def one(run):
     traces = Counter(opt, "_guesses")
-    checks = [Counter(opt, "_analysed"), Counter(opt, "_shell_analysed")]
-    levels = Counter(opt, "run_level")
+    checks = [Counter(verification, "arch_verified"), Counter(verification, "shell_verified")]
+    levels = [Counter(opt, "run_level"), Counter(verification, "run_level")]  # start samples; verifications
     fits = Counter(opt, "fit")  # closure fits of a holding force (a fit kept inside its box is not one)
     builds = Counter(opt, "Sand")  # NLPs built (casadi's exact Hessian is generated once per structure)
     # every grasp closure: traces and fits (grasp_model), verification (analysis.grasp)
@@ -57,8 +58,7 @@ def one(run):
         wall = time.perf_counter() - t0
     finally:
         traces.restore()
-        levels.restore()
-        for c in checks:
+        for c in checks + levels:
             c.restore()
         fits.restore()
         builds.restore()
@@ -70,7 +70,8 @@ def one(run):
             "f": ev("nlp_f"), "g": ev("nlp_g"), "jac": ev("nlp_jac_g"), "hess": ev("nlp_hess_l"),
             "solve_s": sum(r.wall_time_s for r in solves), "traces": traces.calls, "trace_s": traces.seconds,
             "verify": sum(c.calls for c in checks), "verify_s": sum(c.seconds for c in checks),
-            "rounds": len(out.mapping), "levels": levels.calls, "level_s": levels.seconds,
+            "rounds": len(out.mapping), "levels": sum(c.calls for c in levels),
+            "level_s": sum(c.seconds for c in levels),
             "level": out.optimum.models[0]["level"], "fits": fits.calls, "fit_s": fits.seconds,
             "builds": builds.calls, "build_s": builds.seconds,
             "closures": sum(c.calls for c in closures), "closure_s": sum(c.seconds for c in closures)}

@@ -16,7 +16,7 @@
    solve's states; the closure it freezes is fitted over the variables at each step's start, and
    a step is judged with its design closed on again (the real contacts and SOCP);
 4. verification: the optimum (and every corner of the robust box) re-analysed with the full traced
-   path (`_shell_analysed`, or with `verify: {level: arch}` `_analysed`; refined to half the
+   path (`verification`: `shell_verified`, or with `verify: {level: arch}` `arch_verified`; refined to half the
    run's tolerance), and each grasped object by the analysis's own grasp (`palm_drive.finger_drive`,
    `grasp.grasp`). A target met there, within the verification's own discretisation error, is met.
    At the arch, otherwise the difference between the verified and the casadi value is added to
@@ -43,20 +43,16 @@ from functools import partial
 
 import numpy as np
 
-from gsgcad.analysis.grasp import grasp
-from gsgcad.analysis.metrics import pressure_metrics
-from gsgcad.analysis.palm import FORCE_KEYS, PRESSURE_KEYS, RESOLUTIONS, LevelRun, level_errors, richardson, run_level
-from gsgcad.analysis.palm_arch import arch_case
-from gsgcad.analysis.palm_drive import finger_drive
+from gsgcad.analysis.palm import run_level
 from gsgcad.design.arch_casadi import layout
 from gsgcad.design.gp_start import gp_start
 from gsgcad.design.run import Run, apply, spec_value
 from gsgcad.design.grasp_model import FIT_SPAN, HOLD_METRICS, fit, split
-from gsgcad.design.sand import (FORCE_LIKE, METRIC_ROLES, OPEN_BIAS, PENALTY, SCALE, SLOPE, Sand, SolveResult, corner_bias,
-                                corner_factor, corners, grasped, mapped, needed, spread, swapped)
+from gsgcad.design.sand import (METRIC_ROLES, OPEN_BIAS, PENALTY, SCALE, SLOPE, Sand, SolveResult, corner_bias,
+                                corner_factor, corners, grasped, mapped, needed, swapped)
+from gsgcad.design.verification import Verified, misses, objects, verify
 from gsgcad.design.warm import finger_drive as model_finger_drive, guess_metrics, warm_start
 from gsgcad.errors import AnalysisError, InputError
-from gsgcad.mechanics import analyze_frame
 from gsgcad.spec import GripperSpec
 
 FALLBACK_SAMPLES = 16  # designs sampled for a start when the base has no bistable path
@@ -77,21 +73,7 @@ STEP_INSIDE = 0.99  # a step shorter than this fraction of the radius ended insi
 MIN_TRUST = 1e-3   # radius below which a rejected step ends the local solve
 TRACE_AGREE = 1e-3  # relative agreement of the solve's metrics and the re-trace's: the same points
                     # (the trace refines critical points only to about 1e-5)
-VERIFY_FRACTION = 0.5  # the verification refines until the discretisation error is this part of its tolerance
 MERIT_SLACK = 1e-9  # relative merit increase still taken as no worse (round-off of the traces)
-
-
-@dataclass(frozen=True)
-class Verified:
-    """The verification of one design: metrics of the nominal design with the worst corner of the
-    robust box per target side, and the runs behind them."""
-
-    metrics: dict                          # nominal design, nominal modulus
-    worst: dict[tuple[str, str], float]    # (target, "min"/"max") -> worst value over the box
-    error: float                           # largest estimated discretisation error (relative)
-    runs: list[LevelRun]
-    models: list[dict]
-    corners: list[dict] = field(default_factory=list)  # each analysis's metrics (nominal modulus), runs' order
 
 
 @dataclass
@@ -116,160 +98,6 @@ class Outcome:
 def _guesses(run: Run, spec: GripperSpec, lay) -> dict:
     """The warm start at a design: the run's critical points and its objects' grasps."""
     return warm_start(spec, lay, needed(run), grasped(run))
-
-
-def _objects(run: Run, spec: GripperSpec, r: LevelRun, e_factor: float) -> dict[str, float]:
-    """The grasped objects' metrics of a verified palm run, by the analysis's own grasp (`gsgcad
-    analyze`): its finger drive from the traced path, its closure, its SOCP. e_factor scales the
-    drive's elastic terms (rim stiffness, opening force): the modulus spread, exact here."""
-    objs = grasped(run)
-    m = r.metrics
-    if not objs:
-        return {}
-    if not m["bistable"] or not m.get("finger_opening_deg"):
-        # as `gsgcad analyze`: a palm that does not stay open grasps nothing
-        return {f"{metric}.{o}": 0.0 for o in objs for metric in HOLD_METRICS}
-    drive = finger_drive(spec, r, math.radians(m["finger_opening_deg"]))
-    drive = replace(drive, rim_stiffness=drive.rim_stiffness * e_factor, escape_force=drive.escape_force * e_factor)
-    out = {}
-    for o in objs:
-        g = grasp(spec, next(obj for obj in spec.scene.objects if obj.name == o), drive)
-        out[f"holding_force_N.{o}"], out[f"safety_factor.{o}"] = g.holding_force_N, g.safety_factor
-    return out
-
-
-def _analysed(spec: GripperSpec, tol: float, pressure: bool, energy: bool = False) -> tuple[LevelRun, dict]:
-    """The arch level's palm-centre path refined until its discretisation error (Richardson, as
-    `analysis.palm`, over the forces and, with `energy`, the energy barrier too: a run that bounds
-    it is verified to its accuracy) is half of `tol`, or at its finest resolution, and the model record
-    (DESIGN.md §5). The ladder is the verification's own, not `analyze_palm`'s: that one stops a
-    level whose model-form error exceeds the tolerance as soon as refining buys no accuracy against
-    the reference (a user's question), while the verification's question is whether the arch model
-    itself meets the targets, to its own tolerance. The pressure path is traced at the palm-centre
-    path's converged resolution and at half of it (its Richardson error joins the record), not up the
-    ladder from 8 elements: past its snap a coarse pressure trace can stop (the corrector fails at
-    large vacuum on 8 elements, e.g. at wall 1.32 mm, rise 8.6 mm on the paper template) and take the
-    whole verification with it although the opening pressure was read before. If the half-resolution
-    trace fails, the double one (up to 128 elements) is the comparison instead."""
-    form = level_errors()["arch"]
-    keys = FORCE_KEYS + (("energy_barrier_mJ",) if energy else ())
-    ladder, disc = [], math.inf
-    for n in RESOLUTIONS["arch"]:
-        ladder.append(run_level(spec, "arch", n, pressure=False))
-        if len(ladder) > 1:
-            disc = richardson(ladder[-2].metrics, ladder[-1].metrics, keys)
-            if disc <= VERIFY_FRACTION * tol:
-                break
-    prev, r = ladder[-2], ladder[-1]
-    known = lambda v: v if math.isfinite(v) else None  # noqa: E731 - JSON has no infinity
-    model = {"level": "arch", "resolution": r.resolution, "estimated_rel_error": known(disc + form["rel_error"]),
-             "tolerance": tol, "tolerance_met": disc + form["rel_error"] <= tol,
-             "discretisation_rel_error": known(disc), "model_form_rel_error": known(form["rel_error"]),
-             "model_form_source": form["source"], "compared_with_resolution": prev.resolution,
-             "wall_time_s": r.wall_time_s + prev.wall_time_s}
-    if not pressure:
-        return r, model
-    traced = {}
-    for n in (r.resolution, r.resolution // 2, 2 * r.resolution):
-        if n in traced or n < 8 or n > RESOLUTIONS["arch"][-1]:
-            continue
-        ans = analyze_frame(arch_case(spec, n, "pressure"))
-        if ans["status"] == "ok":
-            traced[n] = ans
-        if len(traced) == 2:
-            break
-    if len(traced) < 2:
-        raise AnalysisError(f"verification: the pressure path does not trace at {r.resolution} elements "
-                            f"and one other resolution")
-    (lo, a), (hi, b) = sorted(traced.items())
-    disc = richardson(pressure_metrics(a), pressure_metrics(b), PRESSURE_KEYS)
-    pm = pressure_metrics(traced[r.resolution] if r.resolution in traced else b)
-    total = max(model["discretisation_rel_error"] or 0.0, disc)
-    model = model | {"discretisation_rel_error": known(total),
-                     "estimated_rel_error": known(total + (model["model_form_rel_error"] or math.inf)),
-                     "pressure_resolutions": [lo, hi]}
-    return replace(r, metrics=r.metrics | pm, pressure=traced.get(r.resolution, b)), model
-
-
-def _shell_analysed(spec: GripperSpec, tol: float, pressure: bool, energy: bool = False) -> tuple[LevelRun, dict]:
-    """The shell level's palm-centre (and pressure) paths refined from 16 elements (8 resolve the
-    snap too coarsely to compare) until their discretisation error (Richardson over the forces,
-    with `energy` the energy barrier, with `pressure` the pressures) is half of `tol`, or at the
-    finest resolution, and the model record (DESIGN.md §5) with the shell's model-form error."""
-    form = level_errors()["shell"]
-    keys = FORCE_KEYS + (("energy_barrier_mJ",) if energy else ()) + (PRESSURE_KEYS if pressure else ())
-    prev, r, disc = None, None, math.inf
-    for n in (n for n in RESOLUTIONS["shell"] if n >= 16):
-        prev, r = r, run_level(spec, "shell", n, pressure=pressure)
-        if prev is not None:
-            disc = richardson(prev.metrics, r.metrics, keys)
-            if disc <= VERIFY_FRACTION * tol:
-                break
-    known = lambda v: v if math.isfinite(v) else None  # noqa: E731 - JSON has no infinity
-    return r, {"level": "shell", "resolution": r.resolution, "estimated_rel_error": known(disc + form["rel_error"]),
-               "tolerance": tol, "tolerance_met": disc + form["rel_error"] <= tol,
-               "discretisation_rel_error": known(disc), "model_form_rel_error": known(form["rel_error"]),
-               "model_form_source": form["source"], "compared_with_resolution": prev.resolution,
-               "wall_time_s": r.wall_time_s + prev.wall_time_s}
-
-
-def verify(run: Run, spec: GripperSpec, values: dict[str, float]) -> Verified:
-    """Full-path analysis (at the run's `verify.level`) of the design and of every corner of its robust box (E_rel applied by
-    scaling the force-like metrics, and the grasp's elastic drive terms: exact for this
-    linear-elastic model), and the analysis's grasp of every object a target names."""
-    tol = run.model.solver.verify_tolerance
-    pressure = "pressure" in needed(run)
-    energy = "barrier" in needed(run).get("point", set())
-    runs, models, worst, err, per_corner = [], [], {}, 0.0, []
-    e_rel = run.model.robust.get("E_rel", 0.0)
-    nominal = None
-    for off in [{}] + [c for c in corners(run) if c]:
-        s = spec if not off else apply(spec, {p: values[p] + d for p, d in off.items()}, "robust corner")
-        r, model = (_shell_analysed if run.model.verify.level == "shell" else _analysed)(s, tol, pressure, energy)
-        runs.append(r)
-        models.append(model)
-        err = max(err, model["discretisation_rel_error"] or 0.0)
-        metrics = dict(r.metrics) | _objects(run, s, r, 1.0)
-        per_corner.append(metrics)
-        # (only the sides a holding target bounds: each grasp is a few SOCPs, a second or more)
-        sides = {side for name, b in run.targets.items() if split(name)[0] in HOLD_METRICS
-                 for side, bound in (("min", b.min), ("max", b.max)) if bound is not None}
-        softer_stiffer = {side: _objects(run, s, r, f) for side, f in (("min", 1 - e_rel), ("max", 1 + e_rel))
-                          if side in sides} if e_rel else {}
-        if nominal is None:
-            nominal = metrics
-        for name, b in run.targets.items():
-            for side, bound in (("min", b.min), ("max", b.max)):
-                if bound is None:
-                    continue
-                v = metrics.get(name)
-                if v is not None and name in FORCE_LIKE:
-                    v = spread(v, e_rel, side)
-                elif split(name)[0] in HOLD_METRICS and softer_stiffer:
-                    v = softer_stiffer[side][name]
-                key = (name, side)
-                if v is None:
-                    worst[key] = None
-                elif key not in worst or (worst[key] is not None and (v < worst[key] if side == "min" else v > worst[key])):
-                    worst[key] = v
-    return Verified(nominal, worst, err, runs, models, per_corner)
-
-
-def misses(run: Run, ver: Verified) -> list[str]:
-    """Targets missed at a verified design, each as a sentence with the shortfall."""
-    out = []
-    for (name, side), v in ver.worst.items():
-        bound = getattr(run.targets[name], side)
-        where = " (worst corner of the robust box)" if len(ver.runs) > 1 or run.model.robust.get("E_rel") else ""
-        if v is None:
-            out.append(f"{name}: not defined at the best design found (the palm is not bistable there){where}")
-            continue
-        slack = ver.error * abs(bound)
-        short = bound - v if side == "min" else v - bound
-        if short > slack:
-            out.append(f"{name} {side} {bound:g}: the best design found gives {v:.4g}{where}, "
-                       f"short by {short:.3g} ({100 * short / max(abs(bound), 1e-12):.2g} %)")
-    return out
 
 
 def _inside(run: Run, values: dict[str, float]) -> dict[str, float]:
@@ -326,7 +154,7 @@ def _shell_sample(run: Run, spec: GripperSpec) -> dict:
     """A GP start's sample at the shell level: its 16-element palm-centre (and, if the run needs it,
     pressure) path's metrics and the grasped objects' by the analysis's grasp."""
     r = run_level(spec, "shell", SHELL_SAMPLE_ELEMENTS, pressure="pressure" in needed(run))
-    return dict(r.metrics) | _objects(run, spec, r, 1.0)
+    return dict(r.metrics) | objects(run, spec, r, 1.0)
 
 
 def _lost(run: Run, ver: Verified) -> bool:

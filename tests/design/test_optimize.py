@@ -20,7 +20,8 @@ from gsgcad.analysis.analyze import grasp_objects
 from gsgcad.analysis.grasp import grasp
 from gsgcad.analysis.palm import run_level
 from gsgcad.analysis.palm_drive import finger_drive
-from gsgcad.design.optimize import _analysed, _states, misses, optimize
+from gsgcad.design.optimize import _states, optimize
+from gsgcad.design.verification import arch_verified, misses
 from gsgcad.design.run import WALLS, apply, load_run, run_from_dict
 from gsgcad.errors import AnalysisError
 from gsgcad.spec import load_spec, spec_to_dict
@@ -241,7 +242,7 @@ def test_pressure_verification_reads_the_converged_resolution(templates):
     """The verification's pressure metrics are those of the pressure path traced at the palm-centre
     path's converged resolution, with the Richardson error of that and another resolution."""
     spec = apply(templates["gsg_paper"], {"palm.wall_thickness": 1.318, "palm.dome_rise": 8.62, "palm.rim_thickness": 0.8})
-    r, model = _analysed(spec, 0.005, True)
+    r, model = arch_verified(spec, 0.005, True)
     direct = run_level(spec, "arch", r.resolution, pressure=True).metrics
     assert r.metrics["opening_pressure_kPa"] == direct["opening_pressure_kPa"]
     assert r.metrics["closing_pressure_kPa"] == direct["closing_pressure_kPa"]
