@@ -16,6 +16,7 @@ from gsgcad.errors import InputError
 
 DOFS = {"x": 0, "y": 1, "r": 2}
 _KEYS = {"nodes", "elements", "supports", "springs", "load", "pressure", "control", "solver", "record"}
+_ELEMENT_KEYS = frozenset({"nodes", "E", "A", "I"})
 _SOLVER = {"tol": float, "step": float, "max_step": float, "max_steps": int, "max_angle": float,
            "switch": bool, "max_switches": int}
 
@@ -89,19 +90,22 @@ def _elements(case: dict, nn: int, nodes: np.ndarray):
     if not els:
         raise InputError("elements: at least one element is needed")
     conn, props = [], []
-    short = 1e-12 * max(float(np.ptp(nodes, axis=0).max()), 1e-300)  # once: per element it cost O(m²)
     for i, e in enumerate(els):
         w = f"elements[{i}]"
-        _dict(e, w, {"nodes", "E", "A", "I"}, {"nodes", "E", "A", "I"})
+        _dict(e, w, _ELEMENT_KEYS, _ELEMENT_KEYS)
         ns = _list(e["nodes"], f"{w}.nodes")
         if len(ns) != 2:
             raise InputError(f"{w}.nodes: must be two node indices")
-        a, b = (_node(n, f"{w}.nodes", nn) for n in ns)
-        if math.hypot(*(nodes[b] - nodes[a])) <= short:
-            raise InputError(f"{w}: zero length (nodes {a} and {b} coincide)")
-        conn.append((a, b))
+        conn.append([_node(n, f"{w}.nodes", nn) for n in ns])
         props.append([_num(e[k], f"{w}.{k}", positive=True) for k in ("E", "A", "I")])
-    return np.array(conn, dtype=int), np.array(props)
+    conn = np.array(conn, dtype=int)
+    # lengths of all elements at once (per element, numpy's indexing cost more than the checks)
+    d = nodes[conn[:, 1]] - nodes[conn[:, 0]]
+    short = np.hypot(d[:, 0], d[:, 1]) <= 1e-12 * max(float(np.ptp(nodes, axis=0).max()), 1e-300)
+    if short.any():
+        i = int(np.argmax(short))
+        raise InputError(f"elements[{i}]: zero length (nodes {conn[i, 0]} and {conn[i, 1]} coincide)")
+    return conn, np.array(props)
 
 
 def _supports(case: dict, nn: int) -> np.ndarray:

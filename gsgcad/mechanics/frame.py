@@ -63,7 +63,9 @@ def _numbering(case: FrameCase) -> np.ndarray:
 
     nn = len(case.nodes)
     a, b = case.conn[:, 0], case.conn[:, 1]
-    g = sp.csr_matrix((np.ones(2 * a.size), (np.r_[a, b], np.r_[b, a])), shape=(nn, nn))
+    keys = np.unique(np.r_[a * nn + b, b * nn + a])  # the node graph's CSR pattern, built directly (no COO)
+    indptr = np.searchsorted(keys // nn, np.arange(nn + 1)).astype(np.int32)
+    g = sp.csr_matrix((np.ones(keys.size), (keys % nn).astype(np.int32), indptr), shape=(nn, nn))
     order = reverse_cuthill_mckee(g, symmetric_mode=True)
     dof = -np.ones((nn, 3), dtype=int)
     free = ~case.fixed[order]
@@ -134,6 +136,9 @@ class FrameModel:
             self._q_c = np.ascontiguousarray(self.q, dtype=float)
             self._fol_dofs_c = np.ascontiguousarray(self.fol_dofs.reshape(-1, 3), dtype=np.int64)
             self._fol_f_c = np.ascontiguousarray(self.fol_f.reshape(-1, 3), dtype=float)
+            # the model's arguments that open every correct_band / refine_band call, built once
+            self._band_args = (self._d0_c, self.L0, self.EA, self.EI, self._edofs_c, self.sym_kl,
+                               self._spring_dof_c, self._spring_k_c, _FOLDED, self.f_dead, _GROWTH)
         self._no_perm, self._no_sgn = np.zeros(0, dtype=np.int64), np.zeros(0)
         self._mirror = mirror_map(case, self.dof)
         if self._mirror is not None:  # the mirror as arrays: mirror(v)[i] = sgn[i]·v[perm[i]]
@@ -258,10 +263,8 @@ class FrameModel:
         mirror = self._mirror_of(project)
         if mirror is None:
             return NotImplemented
-        out = correct_band(
-            self._d0_c, self.L0, self.EA, self.EI, self._edofs_c, self.sym_kl, self._spring_dof_c, self._spring_k_c,
-            _FOLDED, self.f_dead, _GROWTH, base.u, float(base.lam), t.u, float(t.lam), float(h), u, lam,
-            arc.w2, float(arc.c2), arc.tw, float(tol), int(max_iter), _FLOOR, *mirror)
+        out = correct_band(*self._band_args, base.u, float(base.lam), t.u, float(t.lam), float(h), u, lam,
+                           arc.w2, float(arc.c2), arc.tw, float(tol), int(max_iter), _FLOOR, *mirror)
         if out[0] == UNTRUSTED:
             return NotImplemented  # the Python loop redoes it with pivoted solves where needed
         arc.factorizations += out[7]
@@ -275,8 +278,7 @@ class FrameModel:
             return NotImplemented
         (ha, pa), (hb, pb) = a, b
         code, h, out, na, nb, refined, facts = refine_band(
-            self._d0_c, self.L0, self.EA, self.EI, self._edofs_c, self.sym_kl, self._spring_dof_c, self._spring_k_c,
-            _FOLDED, self.f_dead, _GROWTH, base.u, float(base.lam), float(base.F.logdet), t.u, float(t.lam),
+            *self._band_args, base.u, float(base.lam), float(base.F.logdet), t.u, float(t.lam),
             float(s0), float(ha), pa.u, float(pa.lam), pa.neg, float(pa.F.logdet), float(pa.F.sign),
             float(hb), pb.u, float(pb.lam), pb.neg, float(pb.F.logdet), float(pb.F.sign),
             arc.w2, float(arc.c2), arc.tw, float(arc.tol), int(arc.max_iter), _FLOOR, *mirror,
@@ -296,7 +298,7 @@ class FrameModel:
             F = ldl_factor(ab, self.sym_kl, neg, logdet, sign)
         else:
             return None
-        return Point(u, float(lam), F, self.f_dead.copy(), it, float(first))
+        return Point(u, float(lam), F, self.f_dead, it, float(first))  # f: read only, shared
 
     def _follower(self, u: np.ndarray):
         """Follower nodal loads R(θ)·f0 on free dofs and ∂(fx, fy)/∂θ of each load."""

@@ -28,9 +28,14 @@ import numpy as np
 from numba import njit
 
 _TWO_PI = 2.0 * math.pi
+# error_model "numpy": a float division by zero gives IEEE inf/nan instead of raising, so no
+# zero test guards each division (the element's ten made assembly ~1/3 slower); every result
+# with a non-zero divisor is bitwise the same, and the non-finite ones are refused as before
+# (the correctors' finiteness tests, the factorisation's zero-pivot test).
+_JIT = dict(cache=True, error_model="numpy")
 
 
-@njit(cache=True, inline='always')
+@njit(**_JIT, inline='always')
 def _beam(e, d0, L0, EA, EI, edofs, u, folded, pe, fe, ke):
     """Element e's end forces into fe (6,) and its tangent into ke (6, 6), from the free-dof
     vector u (its dofs gathered into pe). Same element as ``corotational.beam`` (see there
@@ -100,7 +105,7 @@ def _beam(e, d0, L0, EA, EI, edofs, u, folded, pe, fe, ke):
     return True
 
 
-@njit(cache=True)
+@njit(**_JIT)
 def assemble_band(d0, L0, EA, EI, edofs, u, kl, spring_dof, spring_k, folded, r, ab):
     """Internal forces (plus springs) into r (n,) and the symmetric tangent into the lower
     band ab (kl + 1, n); both must be zero on entry. Returns False, leaving r and ab partly
@@ -129,7 +134,7 @@ def assemble_band(d0, L0, EA, EI, edofs, u, kl, spring_dof, spring_k, folded, r,
     return True
 
 
-@njit(cache=True)
+@njit(**_JIT)
 def assemble_follower(d0, L0, EA, EI, edofs, u, lam, kl, spring_dof, spring_k, folded, f_dead, q, fol_dofs, fol_f,
                       want_k, r, abT, f):
     """A frame with follower loads: r = f_int(u) − λ f_ext(u) into r (n,), f_ext(u) into f
@@ -206,7 +211,7 @@ def assemble_follower(d0, L0, EA, EI, edofs, u, lam, kl, spring_dof, spring_k, f
     return True
 
 
-@njit(cache=True)
+@njit(**_JIT)
 def ldl_band(ab, kl):
     """In-place L·D·Lᵀ of the symmetric band ab (lower form, see the module docstring).
     Returns (negative pivots, log|det|, sign of det, an exactly zero pivot met,
@@ -254,7 +259,7 @@ def ldl_band(ab, kl):
     return neg, logdet, sign, zero, big
 
 
-@njit(cache=True)
+@njit(**_JIT)
 def ldl_solve(ab, kl, b):
     """x = K⁻¹ b from ``ldl_band``'s factors; b is (n,) or (n, m), left unchanged.
     L y = b row by row, then D z = y and Lᵀ x = z from the last row up, each row's sum
@@ -296,7 +301,7 @@ def ldl_solve(ab, kl, b):
 CONVERGED, FAILED, UNTRUSTED, CONVERGED_UNTRUSTED = 0, 1, 2, 3
 
 
-@njit(cache=True)
+@njit(**_JIT)
 def arc_update(x, u, lam, base_u, base_lam, wt, tw, ctl, sc, h):
     """One Newton update on the arc-length hyperplane from the two solves x[:, 0] = K⁻¹(−r) and
     x[:, 1] = K⁻¹f: u is updated in place; returns (λ, the update's weighted size)."""
@@ -318,7 +323,7 @@ def arc_update(x, u, lam, base_u, base_lam, wt, tw, ctl, sc, h):
     return lam + dlam, err
 
 
-@njit(cache=True)
+@njit(**_JIT)
 def newton_start(u0, w2, tu, c2, tlam, kl):
     """The compiled correctors' start (``correct_band`` here and in shell_kernels): the iterate u
     (a copy of the guess u0), the hyperplane's weights w²·t_u and c²·t_λ, √c², and the work
@@ -328,7 +333,7 @@ def newton_start(u0, w2, tu, c2, tlam, kl):
             np.empty((kl + 1, n)), np.empty((n, 2)))
 
 
-@njit(cache=True)
+@njit(**_JIT)
 def factor_solve(ab, K, kl, r, f, rhs):
     """A compiled corrector's linear algebra for one Newton iteration: the tangent band ab kept
     in K, factorised in place (``ldl_band``), and x = K⁻¹[−r, f] (n, 2) solved with rhs as
@@ -343,7 +348,7 @@ def factor_solve(ab, K, kl, r, f, rhs):
     return neg, logdet, sign, zero, big, ldl_solve(ab, kl, rhs)
 
 
-@njit(cache=True)
+@njit(**_JIT)
 def converged(err, prev, it, tol, floor):
     """Newton's stop: the update is below tol, or the contraction says what is left is (the error
     left is at most err·ρ/(1 − ρ), arclength._remaining), or it stalls at round-off."""
@@ -351,7 +356,7 @@ def converged(err, prev, it, tol, floor):
     return err <= tol or (rho <= 0.5 and err * rho / (1.0 - rho) <= tol) or (err <= floor * tol and err > 0.25 * prev)
 
 
-@njit(cache=True)
+@njit(**_JIT)
 def correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead, growth,
                  base_u, base_lam, tu, tlam, h, u0, lam0, w2, c2, tw, tol, max_iter, floor, perm, sgn):
     """``arclength.Arc.correct`` for a frame with dead loads only, every Newton iteration
@@ -408,12 +413,12 @@ def correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead
 REFINED, SPLIT, FALLBACK = 0, 1, 2
 
 
-@njit(cache=True)
+@njit(**_JIT)
 def _det_rel(sign, logdet, ref):
     return sign * math.exp(min(max(logdet - ref, -700.0), 700.0))
 
 
-@njit(cache=True)
+@njit(**_JIT)
 def _chord(h, ha, ua, lama, hb, ub, lamb, perm, sgn, guess):
     """critical._on_step's start at step parameter h: the chord between the bracket ends
     (ha, ua, lama) and (hb, ub, lamb), made mirror-symmetric if perm is not empty, into
@@ -428,7 +433,7 @@ def _chord(h, ha, ua, lama, hb, ub, lamb, perm, sgn, guess):
     return (1.0 - w) * lama + w * lamb
 
 
-@njit(cache=True)
+@njit(**_JIT)
 def refine_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead, growth,
                 base_u, base_lam, ref, tu, tlam, s0, ha, ua, lama, nega, la, sa, hb, ub, lamb, negb, lb, sb,
                 w2, c2, tw, tol, max_iter, floor, perm, sgn, bracket_iter, max_refine, secant_rel):
@@ -510,7 +515,7 @@ def refine_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead,
     return REFINED, hc, out, nega, negb, refined, facts
 
 
-@njit(cache=True)
+@njit(**_JIT)
 def band_negative_pivots(ab, kl):
     """Negative pivots of the LU of K without pivoting (in the given dof order), K in LAPACK's
     general band storage (``ab[2·kl + i − j, j] = K[i, j]``, left unchanged); −1 if a pivot

@@ -33,15 +33,16 @@ def _matches(case, img: np.ndarray, axis: int) -> bool:
     """All case data maps onto itself under the reflection with node map img."""
     if not np.array_equal(case.fixed[img], case.fixed):
         return False
-    key = {tuple(sorted(e)): i for i, e in enumerate(case.conn.tolist())}
-    emap, flip = [], []
-    for a, b in case.conn:
-        j = key.get(tuple(sorted((img[a], img[b]))))
-        if j is None:
-            return False
-        emap.append(j)
-        flip.append(case.conn[j, 0] == img[a])  # same node order: the image's left is our right
-    emap = np.array(emap)
+    nn = len(case.nodes)
+    lo, hi = case.conn.min(axis=1), case.conn.max(axis=1)
+    ia, ib = img[case.conn[:, 0]], img[case.conn[:, 1]]
+    keys, want = lo * nn + hi, np.minimum(ia, ib) * nn + np.maximum(ia, ib)
+    order = np.argsort(keys, kind="stable")
+    at = np.searchsorted(keys[order], want, side="right") - 1  # of equal node pairs the last element
+    if np.any(at < 0) or np.any(keys[order[at]] != want):
+        return False
+    emap = order[at]
+    flip = case.conn[emap, 0] == ia  # same node order: the image's left is our right
     if not (_same(case.E[emap], case.E) and _same(case.A[emap], case.A) and _same(case.I[emap], case.I)):
         return False
     q_img = np.zeros_like(case.q)
@@ -64,7 +65,8 @@ def _loads_match(case, img: np.ndarray, sign: np.ndarray) -> bool:
     tot = np.zeros((2, nn, 3))  # dead, follower load totals per node
     np.add.at(tot, (case.load_follower.astype(int), case.load_node), case.load_f)
     ref = np.abs(tot).max()
-    return bool(np.allclose(tot[:, img] * sign, tot, rtol=0.0, atol=1e-9 * ref))
+    # np.allclose(..., rtol=0, atol=1e-9 ref) for finite data, without its inf/nan machinery (see _same)
+    return bool(np.all(np.abs(tot[:, img] * sign - tot) <= 1e-9 * ref))
 
 
 def mirror_map(case, dof: np.ndarray):
