@@ -43,10 +43,15 @@ class Point:
     f: np.ndarray  # reference load f_ext(u)
     iterations: int = 0
     first: float = 0.0  # size of the first Newton correction (dimensionless): the predictor's error
+    v: np.ndarray | None = None  # K⁻¹f by F, if the corrector solved it already (else None)
 
     @property
     def neg(self) -> int:
         return self.F.negative
+
+    def response(self) -> np.ndarray:
+        """K⁻¹f with this point's factor: the path tangent's displacement per unit load factor."""
+        return self.F.solve(self.f) if self.v is None else self.v
 
 
 @dataclass(frozen=True)
@@ -105,7 +110,7 @@ class Arc:
 
     def tangent(self, p: Point, orient: Tangent | None = None) -> Tangent:
         """Path tangent at p, signed to continue `orient` (the previous tangent's direction)."""
-        t = self.unit(p.F.solve(p.f), 1.0)
+        t = self.unit(p.response(), 1.0)
         return -t if orient is not None and self.dot(t, orient) < 0.0 else t
 
     def correct(self, base: Point, t: Tangent, h: float, guess: tuple[np.ndarray, float] | None = None,

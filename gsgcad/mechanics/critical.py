@@ -421,7 +421,7 @@ def branch_tangent(arc: Arc, p: Point, phi: np.ndarray, modes: np.ndarray, arriv
     w_phi = np.dot(arc.w2 * phi, phi)
     if w_phi <= 0.0:
         return None  # the mode has no displacement in the metric: cannot be followed
-    v = p.F.solve(p.f)
+    v = p.response()
     v = v - modes.T @ (modes @ v)  # the particular solution, free of the (ill-determined) null part
     t1, t0 = arc.unit(phi, 0.0), arc.unit(v, 1.0)
     eps = 1e-4

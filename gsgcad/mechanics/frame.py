@@ -268,7 +268,7 @@ class FrameModel:
         if out[0] == UNTRUSTED:
             return NotImplemented  # the Python loop redoes it with pivoted solves where needed
         arc.factorizations += out[7]
-        return self._point(out)
+        return self._point(out, project is None)
 
     def _refine_compiled(self, arc, base, t, a, b, s0, project):
         """critical._refine_secant's loop in one compiled call (kernels.refine_band): (h, point,
@@ -286,16 +286,20 @@ class FrameModel:
         arc.factorizations += facts
         if code == FALLBACK:
             return NotImplemented
-        return h, self._point(out), (na, nb), refined, code == SPLIT
+        return h, self._point(out, project is None), (na, nb), refined, code == SPLIT
 
-    def _point(self, out) -> Point:
-        """The converged Point of a compiled corrector result (None if it failed)."""
-        status, u, lam, ab, neg, logdet, sign, it, first, K = out
+    def _point(self, out, unprojected: bool) -> Point:
+        """The converged Point of a compiled corrector result (None if it failed); with the
+        corrector's own K⁻¹f (``Point.v``) if its solves were not projected and its factor is
+        the L·D·Lᵀ that later solves use."""
+        status, u, lam, ab, neg, logdet, sign, it, first, K, x = out
         if status == CONVERGED_UNTRUSTED:  # later solves with this state's K: pivoted (linalg._factor_symband)
             P = _band_lu(_general_band(SymBand(K, self.sym_kl)), self.sym_kl, None)
             F = Factor(P.solve, logdet, False, sign, negative=neg)
         elif status == CONVERGED:
             F = ldl_factor(ab, self.sym_kl, neg, logdet, sign)
+            if unprojected:  # contiguous: a strided BLAS dot sums in another order
+                return Point(u, float(lam), F, self.f_dead, it, float(first), np.ascontiguousarray(x[:, 1]))
         else:
             return None
         return Point(u, float(lam), F, self.f_dead, it, float(first))  # f: read only, shared

@@ -363,7 +363,9 @@ def correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead
     (assembly, L·D·Lᵀ, the two bordered solves) compiled: the equilibrium on the hyperplane
     ⟨t, x − base⟩ = h from the guess (u0, lam0). Same iteration and the same acceptance
     rules as the Python corrector (see there). Returns (status, u, λ, factor ab, negative
-    pivots, log|det|, sign det, iterations, first correction, K of the last iterate).
+    pivots, log|det|, sign det, iterations, first correction, K of the last iterate, x): x the
+    last iterate's solves [K⁻¹(−r), K⁻¹f] (n, 2), made mirror-symmetric if perm is not empty
+    (unprojected, its column K⁻¹f is what the path tangent at the converged point solves for).
     A pivot-free factor with a large |L| (next to a singular K) solves less precisely; Newton
     corrects its own solve errors, so the iteration goes on: if it converges with such a last
     factor the status is CONVERGED_UNTRUSTED (the caller factorises the returned K with
@@ -381,14 +383,14 @@ def correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead
         r[:] = 0.0
         ab[:] = 0.0
         if not assemble_band(d0, L0, EA, EI, edofs, u, kl, spring_dof, spring_k, folded, r, ab):
-            return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K
+            return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K, rhs
         for i in range(n):
             r[i] -= lam * f_dead[i]
             if not math.isfinite(r[i]):
-                return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K
+                return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K, rhs
         neg, logdet, sign, zero, big, x = factor_solve(ab, K, kl, r, f_dead, rhs)
         if zero:
-            return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K
+            return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K, rhs
         untrusted = big > growth
         if untrusted:
             bad = UNTRUSTED
@@ -399,15 +401,15 @@ def correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead
                 x[i, 1] = 0.5 * (y[i, 1] + sgn[i] * y[perm[i], 1])
         lam, err = arc_update(x, u, lam, base_u, base_lam, wt, tw, ctl, sc, h)
         if not math.isfinite(err):
-            return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K
+            return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K, rhs
         if it == 1:
             first = err
         if converged(err, prev, it, tol, floor):
-            return (CONVERGED_UNTRUSTED if untrusted else CONVERGED), u, lam, ab, neg, logdet, sign, it, first, K
+            return (CONVERGED_UNTRUSTED if untrusted else CONVERGED), u, lam, ab, neg, logdet, sign, it, first, K, x
         if it > 2 and err > prev:
-            return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K
+            return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K, rhs
         prev = err
-    return bad, u, lam, ab, -1, -np.inf, 0.0, max_iter, first, K
+    return bad, u, lam, ab, -1, -np.inf, 0.0, max_iter, first, K, rhs
 
 
 REFINED, SPLIT, FALLBACK = 0, 1, 2
