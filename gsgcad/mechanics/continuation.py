@@ -36,6 +36,7 @@ import numpy as np
 from gsgcad.mechanics.arclength import Arc, Point, Tangent
 from gsgcad.mechanics.critical import (Crossing, NoEquilibrium, branch_tangent, crossings, mirror_crossing,
                                        zero_load)
+from gsgcad.mechanics.kernels import next_tangent
 
 
 def _norm(x: np.ndarray) -> float:
@@ -277,10 +278,12 @@ def _segment_distance(arc: Arc, x: Point, a: Point, b: Point) -> float:
 def _next_tangent(arc: Arc, p: Point, q: Point) -> Tangent:
     """Tangent at q, signed along the secant p -> q. Next to a bifurcation K⁻¹f is swamped
     by the near-null mode (0/0 in exact arithmetic); a tangent more than _TANGENT_SLACK away
-    from the secant (a true one is within half the step's turn) is replaced by the secant."""
-    sec = arc.unit(q.u - p.u, q.lam - p.lam)
-    t = arc.tangent(q, sec)
-    return t if arc.dot(t, sec) >= _COS_SLACK else sec
+    from the secant (a true one is within half the step's turn) is replaced by the secant.
+    Compiled (``kernels.next_tangent``: arc.unit, arc.tangent and arc.dot's operations in one
+    call; in numpy they cost ~10 µs per step)."""
+    tu, tlam = next_tangent(arc.w2, arc.c2, p.u, float(p.lam), q.u, float(q.lam),
+                            np.ascontiguousarray(q.response(), dtype=float), _COS_SLACK)
+    return Tangent(tu, float(tlam))
 
 
 def _jumps_mirror(problem: Problem, arc: Arc, cur: _Cursor, q: Point) -> bool:

@@ -298,6 +298,33 @@ def ldl_solve(ab, kl, b):
     return x
 
 
+@njit(**_JIT)
+def _unit(w2, c2, du, dlam):
+    """``arclength.Arc.unit``: the same operations (numba's np.dot is the BLAS ddot numpy's is)."""
+    n = math.sqrt(np.dot(w2 * du, du) + c2 * dlam * dlam)
+    return du / n, dlam / n
+
+
+@njit(**_JIT)
+def _arc_dot(w2, c2, au, alam, bu, blam):
+    """``arclength.Arc.dot`` of (au, alam) and (bu, blam)."""
+    return np.dot(w2 * au, bu) + c2 * alam * blam
+
+
+@njit(**_JIT)
+def next_tangent(w2, c2, pu, plam, qu, qlam, v, cos_slack):
+    """``continuation._next_tangent`` in one call, operation for operation: the unit tangent
+    (v, 1) at q, v = K⁻¹f, signed along the secant p -> q, or that secant if the two are more
+    than acos(cos_slack) apart. Returns its (u, λ) parts."""
+    su, sl = _unit(w2, c2, qu - pu, qlam - plam)
+    tu, tl = _unit(w2, c2, v, 1.0)
+    if _arc_dot(w2, c2, tu, tl, su, sl) < 0.0:
+        tu, tl = -tu, -tl
+    if _arc_dot(w2, c2, tu, tl, su, sl) >= cos_slack:
+        return tu, tl
+    return su, sl
+
+
 CONVERGED, FAILED, UNTRUSTED, CONVERGED_UNTRUSTED = 0, 1, 2, 3
 
 
