@@ -124,3 +124,27 @@ def test_compiled_band_index_equals_superlus_pivot_free_count():
         assert count == _negative_pivots(K.tocsc())
         seen.add(count)
     assert len(seen) >= 3
+
+
+def test_compiled_next_tangent_is_the_numpy_arithmetic_bit_for_bit():
+    """kernels.next_tangent against Arc.unit / Arc.dot (numpy) composed as _next_tangent did:
+    equal to the last bit (the path is round-off sensitive), on both of its outcomes (the
+    tangent, signed along the secant, and the secant where the two are too far apart)."""
+    from gsgcad.mechanics.arclength import Arc
+    from gsgcad.mechanics.kernels import next_tangent
+
+    rng = np.random.default_rng(5)
+    for model in _models():
+        arc = Arc(model.problem(), 1e-10, 12)
+        arc.c2 = 0.731
+        for cos_slack in (-2.0, 0.999999, 0.5):
+            pu, qu, v = (rng.standard_normal(model.n) for _ in range(3))
+            plam, qlam = float(rng.standard_normal()), float(rng.standard_normal())
+            sec = arc.unit(qu - pu, qlam - plam)
+            t = arc.unit(v, 1.0)
+            t = -t if arc.dot(t, sec) < 0.0 else t
+            want = t if arc.dot(t, sec) >= cos_slack else sec
+            got_u, got_lam = next_tangent(arc.w2, arc.c2, pu, plam, qu, qlam, v, cos_slack)
+            assert np.array_equal(got_u, want.u) and got_lam == want.lam
+            if cos_slack == 0.999999:
+                assert want is sec  # random directions: the secant fallback was exercised
