@@ -11,6 +11,9 @@ both paths (palm centre and pressure) in this process.
 The worst error of each level at its finest resolution, over the hard geometries and the held-out
 ones (geometries no constant of a level was fitted on: the other templates), is that level's
 model-form error, which `analyze_palm` adds to its Richardson estimate (`level_errors.json`).
+Reference results are reused from `store` (docs/bench/reference) when computed under the same palm,
+law, resolution, indenter and felupe version (`reference_store`); otherwise felupe runs and the
+result is stored.
 """
 
 from __future__ import annotations
@@ -18,9 +21,11 @@ from __future__ import annotations
 import json
 import statistics
 from importlib import resources
+from pathlib import Path
 
 from gsgcad.analysis.palm import run_level
 from gsgcad.analysis.reference import reference_palm
+from gsgcad.analysis.reference_store import load_reference, reference_key, save_reference
 from gsgcad.errors import AnalysisError
 from gsgcad.spec import GripperSpec, spec_from_dict, spec_to_dict
 
@@ -29,6 +34,7 @@ REFERENCE_INDENTER_MM = 1.0  # the reduced levels load the apex by a point: comp
 # off (it converges as ~h^0.7 near the re-entrant corner); at 4 about half that, at 2.3x the time.
 REFERENCE_RESOLUTION = 4
 BENCH_RESOLUTIONS = {"arch": (8, 16, 32, 64), "shell": (8, 16, 32)}
+STORE = Path(__file__).resolve().parents[2] / "docs" / "bench" / "reference"
 
 
 def hard_cases(base: GripperSpec) -> dict[str, GripperSpec]:
@@ -69,22 +75,37 @@ def _relative_error(m: dict, ref: dict, key: str, scale_key: str | None = None) 
     return None if v is None or vr is None else abs(v - vr) / abs(scale)
 
 
-def bench(base: GripperSpec, repeat: int = 3, progress=print, held_out: dict[str, GripperSpec] | None = None) -> dict:
+def _reference(name: str, spec: GripperSpec, store: Path | None, progress) -> tuple[dict, bool]:
+    """The reference result of `spec` (stored under `name`), and whether it was reused."""
+    key = reference_key(spec, REFERENCE_INDENTER_MM, REFERENCE_RESOLUTION)
+    stored = None if store is None else load_reference(store, name, key)
+    if stored is not None:
+        progress(f"reference: {name} (stored)")
+        return stored, True
+    progress(f"reference: {name}")
+    ref = reference_palm(spec, indenter_radius=REFERENCE_INDENTER_MM, resolution=REFERENCE_RESOLUTION)
+    if store is not None:
+        save_reference(store, name, key, ref)
+    return ref, False
+
+
+def bench(base: GripperSpec, repeat: int = 3, progress=print, held_out: dict[str, GripperSpec] | None = None,
+          store: Path | None = STORE) -> dict:
     """Reference metrics per case and one row per (case, level, resolution): the hard cases of
-    `base` and the `held_out` geometries (by name)."""
+    `base` and the `held_out` geometries (by name). `store`: where reference results are reused
+    from and saved to (None: always run felupe, store nothing)."""
     reference, rows = {}, []
     held_out = held_out or {}
     for name, spec in (hard_cases(base) | held_out).items():
-        progress(f"reference: {name}")
         try:
-            ref = reference_palm(spec, indenter_radius=REFERENCE_INDENTER_MM, resolution=REFERENCE_RESOLUTION)
+            ref, reused = _reference(name, spec, store, progress)
         except AnalysisError as e:  # the reference could not answer: nothing to measure against here
             reference[name] = {"status": str(e), "held_out": name in held_out}
             continue
         reference[name] = {k: ref[k] for k in ("opening_force_N", "F_min_N", "trigger_force_N", "bistable",
                                                "bistability_margin", "opening_pressure_kPa",
                                                "closing_pressure_kPa", "finger_opening_deg")} | {
-            "status": "ok", "held_out": name in held_out, "model": ref["model"]}
+            "status": "ok", "held_out": name in held_out, "reused": reused, "model": ref["model"]}
         for level, resolutions in BENCH_RESOLUTIONS.items():
             for n in resolutions:
                 progress(f"{name}: {level} {n}")

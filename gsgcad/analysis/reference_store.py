@@ -1,0 +1,59 @@
+"""Stored reference results (DESIGN.md §4, level 3): a felupe run takes minutes, so `gsgcad bench`
+reuses one when everything it depends on is unchanged.
+
+A result is stored as `<dir>/<case>.json`: `key` (the spec's palm numbers, the material law, the
+resolution, the indenter radius in mm, the rim and the felupe version) and `result` (what
+`reference_palm` returns, arrays as lists). `load_reference` answers only for an equal key, so a
+changed palm, law, mesh or library reruns felupe instead of reusing a stale answer.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import felupe as fem
+import numpy as np
+
+from gsgcad.analysis.reference_material import Hyperelastic, hyperelastic
+from gsgcad.materials import material
+from gsgcad.spec import GripperSpec, spec_to_dict
+
+
+def reference_key(spec: GripperSpec, radius: float, resolution: int, law: Hyperelastic | None = None,
+                  rim: str = "wall") -> dict:
+    """Everything a reference result depends on, as plain JSON values."""
+    law = hyperelastic(material(spec.palm.material)) if law is None else law
+    return {"palm": spec_to_dict(spec)["palm"], "law": {"C10_MPa": law.C10, "C20_MPa": law.C20,
+                                                         "C30_MPa": law.C30, "bulk_MPa": law.bulk},
+            "resolution": int(resolution), "indenter_radius_mm": float(radius), "rim": rim,
+            "felupe": fem.__version__}
+
+
+def _plain(x):
+    if isinstance(x, dict):
+        return {k: _plain(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_plain(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return [None if not np.isfinite(v) else float(v) for v in x.ravel()]
+    if isinstance(x, np.generic):
+        return x.item()
+    return x
+
+
+def save_reference(directory: str | Path, case: str, key: dict, result: dict) -> Path:
+    """Write `result` under `key` as `<directory>/<case>.json`; returns the path."""
+    path = Path(directory) / f"{case}.json"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps({"key": key, "result": _plain(result)}, indent=1) + "\n")
+    return path
+
+
+def load_reference(directory: str | Path, case: str, key: dict) -> dict | None:
+    """The stored result of `case` when it was computed under an equal `key`, else None."""
+    path = Path(directory) / f"{case}.json"
+    if not path.is_file():
+        return None
+    stored = json.loads(path.read_text())
+    return stored["result"] if stored.get("key") == json.loads(json.dumps(key)) else None
