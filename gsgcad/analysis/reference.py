@@ -38,7 +38,7 @@ from gsgcad.analysis.reference_model import CLEARANCE, SMOOTHING, PalmModel, pal
 from gsgcad.analysis.reference_solver import (Control, Path, PressureLoad, Secant, Stroke, _set_values,
                                               _values, follow_arclength)
 from gsgcad.analysis.metrics import palm_centre_metrics, pressure_metrics
-from gsgcad.analysis.snap_metrics import first_maximum, path_answer
+from gsgcad.analysis.snap_metrics import first_lobe, first_maximum, path_answer
 from gsgcad.errors import AnalysisError
 from gsgcad.materials import material
 from gsgcad.spec import GripperSpec
@@ -165,16 +165,6 @@ def palm_centre_path(model: PalmModel, radius: float, max_displacement: float) -
     return {"d_mm": d, "F_N": F, "stroke_mm": s, "rim_rot": rot, "elements": model.palm.mesh.ncells}
 
 
-def _open_rotation(F: np.ndarray, rot: np.ndarray) -> float | None:
-    """The rim's rotation (deg, magnitude) at the open stable state of the palm-centre path: where F
-    comes back up through zero after its trough (as `path_answer` finds it); None if it does not."""
-    for i in range(int(np.argmin(F)), len(F) - 1):
-        if F[i] < 0 <= F[i + 1]:
-            w = F[i] / (F[i] - F[i + 1])
-            return abs(float(np.degrees(rot[i] + w * (rot[i + 1] - rot[i]))))
-    return None
-
-
 def pressure_path(model: PalmModel, max_displacement: float, closing: bool = True) -> dict:
     """Chamber pressure (kPa) against apex d (mm) by arc-length continuation (started with the apex
     displacement prescribed), past the opening pressure and the snap to the closing pressure: until
@@ -197,10 +187,11 @@ def pressure_path(model: PalmModel, max_displacement: float, closing: bool = Tru
         if not closing:
             return p[-1] < PAST_PEAK * p.max()
         top = int(np.argmax(p))
+        lobe = first_lobe(p, top)
+        if lobe is not None:
+            return lobe[1]
         low = top + int(np.argmin(p[top:]))
-        if low == len(p) - 1:
-            return False
-        return p[-1] >= 0 if p[low] < 0 else p[-1] > p[low] + RISE * (p[top] - p[low])
+        return low < len(p) - 1 and p[-1] > p[low] + RISE * (p[top] - p[low])
 
     path = follow_arclength(items, model.field, start, load, model.free(), max_displacement / STEPS,
                             record, done, "pressure path", max_change=PRESSURE_CHANGE)
@@ -208,14 +199,14 @@ def pressure_path(model: PalmModel, max_displacement: float, closing: bool = Tru
 
 
 def _closing_pressure(p: np.ndarray) -> float | None:
-    """The pressure path's minimum past its first maximum (kPa), refined by a parabola over the
-    samples (in their order: past the snap the path folds back in d, so d is no abscissa), when it
-    is negative and the path comes back up to zero (a vacuum must snap the open palm back); None for
-    a palm that does not stay open."""
-    top = int(np.argmax(p))
-    low = top + int(np.argmin(p[top:]))
-    if p[low] >= 0 or low in (top, len(p) - 1) or p[-1] < 0:
+    """The minimum of the pressure path's first negative lobe past its maximum (kPa), refined by a
+    parabola over the samples (in their order: past the snap the path folds back in d, so d is no
+    abscissa), when the path comes back up to zero after it (a vacuum must snap the open palm back);
+    None for a palm that does not stay open."""
+    lobe = first_lobe(p, int(np.argmax(p)))
+    if lobe is None or not lobe[1]:
         return None
+    low = lobe[0]
     a, b, c = p[low - 1: low + 2]
     curv = a - 2 * b + c
     return float(b - (c - a) ** 2 / (8 * curv)) if curv > 0 else float(b)
@@ -232,7 +223,7 @@ def _run(spec, law, resolution, radius, max_displacement, rim) -> dict:
         # opening pressure is still had from the path up to just past it, the closing pressure not
         pres = pressure_path(palm_model(mesh, law, None), max_displacement, closing=False)
         pres["closing_failed"] = str(e)
-    answer = path_answer(centre["d_mm"], centre["F_N"])
+    answer = path_answer(centre["d_mm"], centre["F_N"], {"rim_rot": centre["rim_rot"]})
     if answer is None:
         raise AnalysisError(f"reference palm-centre path (indenter radius {radius:g} mm, resolution "
                             f"{resolution}): the force rises to d = {centre['d_mm'][-1]:.3g} mm "
@@ -247,7 +238,6 @@ def _run(spec, law, resolution, radius, max_displacement, rim) -> dict:
     m["F_min_N"] = low[0]["load_factor"] if low else None
     m["opening_pressure_kPa"] = pressure_metrics(answer_p)["opening_pressure_kPa"]
     m["closing_pressure_kPa"] = None if "closing_failed" in pres else _closing_pressure(pres["p_kPa"])
-    m["finger_opening_deg"] = _open_rotation(centre["F_N"], centre["rim_rot"])
     return {"metrics": m, "centre": centre, "pressure": pres, "wall_time_s": time.perf_counter() - t0}
 
 

@@ -41,10 +41,24 @@ def first_maximum(d: np.ndarray, y: np.ndarray, drop: float = 0.05) -> tuple[int
     return None
 
 
-def path_answer(d: np.ndarray, y: np.ndarray) -> dict | None:
+def first_lobe(y: np.ndarray, start: int) -> tuple[int, bool] | None:
+    """The first negative lobe of y after sample `start`: the index of its minimum and whether y has
+    come back up to zero after it (the lobe is closed); None if y does not go below zero."""
+    y = np.asarray(y, float)
+    below = np.flatnonzero(y[start:] < 0)
+    if not below.size:
+        return None
+    j = start + int(below[0])
+    back = np.flatnonzero(y[j:] >= 0)
+    end = j + int(back[0]) if back.size else len(y)
+    return j + int(np.argmin(y[j:end])), bool(back.size)
+
+
+def path_answer(d: np.ndarray, y: np.ndarray, record: dict[str, np.ndarray] | None = None) -> dict | None:
     """The path as an answer: its first limit point (max), the lowest point after it (min), and the
     open stable state where y comes back up through zero after a negative minimum (linear
-    interpolation). None if y has no limit point."""
+    interpolation), with the `record` columns interpolated there as its "record" (as a shell
+    answer records the rim's rotation). None if y has no limit point."""
     peak = first_maximum(d, y)
     if peak is None:
         return None
@@ -59,7 +73,10 @@ def path_answer(d: np.ndarray, y: np.ndarray) -> dict | None:
     stable = []
     for i in range(i_min, len(y) - 1):
         if y[i] < 0 <= y[i + 1]:
-            stable.append({"load_factor": 0.0, "displacement": -float(d[i] + (d[i + 1] - d[i]) * y[i] / (y[i] - y[i + 1]))})
+            w = y[i] / (y[i] - y[i + 1])
+            stable.append({"load_factor": 0.0, "displacement": -float(d[i] + w * (d[i + 1] - d[i]))})
+            if record:
+                stable[0]["record"] = {k: float(v[i] + w * (v[i + 1] - v[i])) for k, v in record.items()}
             break
     critical = [{"kind": "max", "load_factor": float(y[i_max]), "displacement": -float(d[i_max])}]
     if i_min > i_max:

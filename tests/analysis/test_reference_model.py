@@ -115,6 +115,9 @@ def test_sampled_path_reads_as_an_answer():
     assert m["energy_barrier_mJ"] == pytest.approx(0.25, rel=1e-3)
     # a ripple smaller than the drop threshold is not a limit point
     assert path_answer(d, d + 0.001 * np.sin(40 * d)) is None
+    # a recorded rim rotation (rad) is read at the open state d = 2: the finger opening
+    rot = np.radians(10.0) * d
+    assert palm_centre_metrics(path_answer(d, F, {"rim_rot": rot}))["finger_opening_deg"] == pytest.approx(20.0, abs=1e-3)
 
 
 def test_rim_rotation_reads_a_rigid_turn_of_the_rim_block(templates):
