@@ -212,9 +212,9 @@ def _closing_pressure(p: np.ndarray) -> float | None:
     return float(b - (c - a) ** 2 / (8 * curv)) if curv > 0 else float(b)
 
 
-def _run(spec, law, resolution, radius, max_displacement, rim) -> dict:
+def _run(spec, law, resolution, radius, max_displacement, rim, grading) -> dict:
     t0 = time.perf_counter()
-    mesh = palm_mesh(spec, resolution, rim)
+    mesh = palm_mesh(spec, resolution, rim, grading)
     centre = palm_centre_path(palm_model(mesh, law, radius), radius, max_displacement)
     try:
         pres = pressure_path(palm_model(mesh, law, None), max_displacement)
@@ -256,7 +256,7 @@ def _richardson(values: list[float | None], scale: float) -> tuple[float | None,
 
 def reference_palm(spec: GripperSpec, *, indenter_radius: float | None = None, resolution: int = 2,
                    max_displacement: float | None = None, law: Hyperelastic | None = None,
-                   rim: Rim = "wall") -> dict:
+                   rim: Rim = "wall", grading: float = 1.0) -> dict:
     """Reference metrics of the spec's palm (DESIGN.md §2), the paths they come from, and `model`.
 
     `indenter_radius` (mm): the sphere that loads the palm centre (default: the first spherical
@@ -267,7 +267,8 @@ def reference_palm(spec: GripperSpec, *, indenter_radius: float | None = None, r
     `model.error_method` says why). `max_displacement` (mm, default 2.5 x dome rise): the
     longest apex travel traced. `law`: the silicone (default: the palm material's Yeoh fit, see
     `hyperelastic`). `rim`: "wall" (the gripper: the rim wall bonded to the cap), or the dome alone
-    "clamped" or on a "roller" (see `palm_mesh`). Raises AnalysisError when a path cannot be
+    "clamped" or on a "roller" (see `palm_mesh`). `grading`: the mesh's radical grading towards the
+    re-entrant corner (1: uniform; see `palm_mesh`). Raises AnalysisError when a path cannot be
     followed or shows no snap-through."""
     if resolution < 2 or resolution % 2:
         raise ValueError("resolution must be an even number >= 2")
@@ -277,13 +278,13 @@ def reference_palm(spec: GripperSpec, *, indenter_radius: float | None = None, r
     law = hyperelastic(material(spec.palm.material)) if law is None else law
     reach = 2.5 * spec.palm.dome_rise if max_displacement is None else float(max_displacement)
     levels = [resolution, resolution // 2]
-    runs = [_run(spec, law, r, radius, reach, rim) for r in levels]
+    runs = [_run(spec, law, r, radius, reach, rim, grading) for r in levels]
     quarter_failed = ""
     if resolution % 4 == 0:
         # the quarter resolution only measures the convergence order; one element through a thick
         # wall may not follow the path where the finer meshes do: then the order is assumed
         try:
-            runs.append(_run(spec, law, resolution // 4, radius, reach, rim))
+            runs.append(_run(spec, law, resolution // 4, radius, reach, rim, grading))
             levels.append(resolution // 4)
         except AnalysisError as e:
             quarter_failed = f"; resolution {resolution // 4} failed ({e})"
@@ -310,6 +311,7 @@ def reference_palm(spec: GripperSpec, *, indenter_radius: float | None = None, r
             "elements": runs[0]["centre"]["elements"],
             "resolution": resolution,
             "rim": rim,
+            "grading": grading,
             "closing_pressure": ("not traced: " + runs[0]["pressure"]["closing_failed"]
                                  if "closing_failed" in runs[0]["pressure"] else "traced"),
             "wall_time_s": sum(run["wall_time_s"] for run in runs),

@@ -66,9 +66,38 @@ def _quad9_cells(index: np.ndarray) -> np.ndarray:
 Rim = Literal["wall", "clamped", "roller"]
 
 
-def palm_mesh(spec: GripperSpec, resolution: int = 2, rim: Rim = "wall") -> PalmMesh:
+def _ends(length: float, n: int, grading: float = 1.0, at: str = "start", zone: float = 0.0) -> np.ndarray:
+    """Ends of the elements of a line of `length` mm: `n` equal ones, or with `grading` > 1 the
+    first `zone` mm from `at` ("start", "end" or "both") graded radically (the k-th of m ends at
+    zone (k/m)^grading, m such that the zone's outermost element keeps the size length/n): its
+    smallest element shrinks as size^grading when the mesh is refined."""
+    if grading == 1.0:
+        return np.linspace(0.0, length, n + 1)
+    size = length / n
+    if at == "end":
+        return length - _ends(length, n, grading, "start", zone)[::-1]
+    half = length / 2 if at == "both" else length
+    zone = min(zone, half)
+    m = max(1, math.ceil(grading * zone / size - 1e-9))
+    rest = half - zone
+    k = math.ceil(rest / size - 1e-9) if rest > 1e-9 * half else 0
+    ends = np.concatenate([zone * (np.arange(m + 1) / m) ** grading, zone + np.linspace(0.0, rest, k + 1)[1:]])
+    return np.concatenate([ends, length - ends[-2::-1]]) if at == "both" else ends
+
+
+def _quadratic(ends: np.ndarray) -> np.ndarray:
+    """Quad9 node coordinates along a line of elements: the ends and their midpoints."""
+    return np.append(np.column_stack([ends[:-1], (ends[:-1] + ends[1:]) / 2]).ravel(), ends[-1])
+
+
+def palm_mesh(spec: GripperSpec, resolution: int = 2, rim: Rim = "wall", grading: float = 1.0) -> PalmMesh:
     """Mesh of the palm section with `resolution` quad9 elements through the dome's thickness (>= 1);
     every other element size follows from it, so one number refines the whole mesh.
+
+    `grading` > 1 grades the mesh radically towards the re-entrant corner where the dome's chamber-
+    side skin meets the rim wall (stresses there are singular, which slows uniform refinement):
+    within a wall thickness of it along the meridian and up the wall, across the wall, and towards
+    both skins through the thickness (`_ends`).
 
     `rim`: "wall" meshes the rim wall too and clamps its top (the gripper: bonded to the cap);
     "clamped" and "roller" mesh the dome alone, its end face clamped, or its mid-surface rim point
@@ -85,8 +114,11 @@ def palm_mesh(spec: GripperSpec, resolution: int = 2, rim: Rim = "wall") -> Palm
     # Dome grid (2 n_s + 1) x (2 n_t + 1): xi apex -> rim, eta lower -> upper skin. Each skin is the
     # sphere of radius R + eta about the mid-surface centre, swept to its own end angle so that the
     # last column lies on r = a.
-    xi = np.linspace(0.0, 1.0, 2 * n_s + 1)[:, None]
-    rad = R + np.linspace(-t / 2, t / 2, 2 * n_t + 1)[None, :]
+    length = R * m.rim_angle
+    xi = _quadratic(_ends(length, n_s, grading, "end", t) / length)[:, None]
+    eta = _quadratic(_ends(t, n_t, grading, "both", t / 2))
+    n_s, n_t = (len(xi) - 1) // 2, (len(eta) - 1) // 2
+    rad = R - t / 2 + eta[None, :]
     phi = xi * np.arcsin(a / rad)
     dome = np.stack([rad * np.sin(phi), zc + rad * np.cos(phi)], axis=-1)
     dome[-1, :, 0] = a
@@ -94,8 +126,8 @@ def palm_mesh(spec: GripperSpec, resolution: int = 2, rim: Rim = "wall") -> Palm
     # Wall grid: radial columns a -> D/2; rows: the dome's end-face nodes, then up to the cap.
     n_w = max(resolution, math.ceil((w.r_out - w.r_in) / hs))
     n_z = max(1, math.ceil((w.z_top - z_join[-1]) / hs))
-    r_w = np.linspace(w.r_in, w.r_out, 2 * n_w + 1)
-    z_w = np.concatenate([z_join, np.linspace(z_join[-1], w.z_top, 2 * n_z + 1)[1:]])
+    r_w = w.r_in + _quadratic(_ends(w.r_out - w.r_in, n_w, grading, "start", t))
+    z_w = np.concatenate([z_join, z_join[-1] + _quadratic(_ends(w.z_top - z_join[-1], n_z, grading, "start", t))[1:]])
     wall = np.stack(np.meshgrid(r_w, z_w, indexing="ij"), axis=-1)
 
     nd = dome.shape[0] * dome.shape[1]

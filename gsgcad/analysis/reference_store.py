@@ -2,7 +2,7 @@
 reuses one when everything it depends on is unchanged.
 
 A result is stored as `<dir>/<case>.json`: `key` (the spec's palm numbers, the material law, the
-resolution, the indenter radius in mm, the rim and the felupe version) and `result` (what
+resolution, the indenter radius in mm, the rim, the mesh grading and the felupe version) and `result` (what
 `reference_palm` returns, arrays as lists). `load_reference` answers only for an equal key, so a
 changed palm, law, mesh or library reruns felupe instead of reusing a stale answer.
 """
@@ -21,13 +21,13 @@ from gsgcad.spec import GripperSpec, spec_to_dict
 
 
 def reference_key(spec: GripperSpec, radius: float, resolution: int, law: Hyperelastic | None = None,
-                  rim: str = "wall") -> dict:
+                  rim: str = "wall", grading: float = 1.0) -> dict:
     """Everything a reference result depends on, as plain JSON values."""
     law = hyperelastic(material(spec.palm.material)) if law is None else law
     return {"palm": spec_to_dict(spec)["palm"], "law": {"C10_MPa": law.C10, "C20_MPa": law.C20,
                                                          "C30_MPa": law.C30, "bulk_MPa": law.bulk},
             "resolution": int(resolution), "indenter_radius_mm": float(radius), "rim": rim,
-            "felupe": fem.__version__}
+            "grading": float(grading), "felupe": fem.__version__}
 
 
 def _plain(x):

@@ -8,7 +8,7 @@ from gsgcad.errors import AnalysisError
 
 
 def _fake_run(order: float, failing: int | None = None):
-    def run(spec, law, resolution, radius, reach, rim):
+    def run(spec, law, resolution, radius, reach, rim, grading):
         if resolution == failing:
             raise AnalysisError("palm-centre path (pushing): the path turns too sharply")
         h = 1.0 / resolution
@@ -74,7 +74,7 @@ def test_a_pressure_path_that_cannot_reach_the_closing_pressure_keeps_the_openin
     monkeypatch.setattr(reference, "palm_model", lambda *a: None)
     monkeypatch.setattr(reference, "palm_centre_path", lambda *a: centre)
     monkeypatch.setattr(reference, "pressure_path", pressure)
-    run = reference._run(templates["gsg_paper"], None, 2, 1.0, 10.0, "wall")
+    run = reference._run(templates["gsg_paper"], None, 2, 1.0, 10.0, "wall", 1.0)
     assert asked == [True, False]
     assert run["metrics"]["closing_pressure_kPa"] is None
     assert run["metrics"]["opening_pressure_kPa"] == pytest.approx(2.0, rel=1e-2)  # the peak of 2 sin d
