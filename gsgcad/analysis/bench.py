@@ -30,9 +30,13 @@ from gsgcad.errors import AnalysisError
 from gsgcad.spec import GripperSpec, spec_from_dict, spec_to_dict
 
 REFERENCE_INDENTER_MM = 1.0  # the reduced levels load the apex by a point: compare like with like
-# Quad9 elements through the dome's thickness: at 2 the reference's own F_min is 2-4 % of F_open
-# off (it converges as ~h^0.7 near the re-entrant corner); at 4 about half that, at 2.3x the time.
-REFERENCE_RESOLUTION = 4
+# Quad9 elements through the dome's thickness, finest first. The bench measures against the finest
+# stored result (a felupe run at 8 takes 20 min to over an hour a geometry on a shared core); with
+# none stored it runs the last. Convergence (8, 4, 2 on the paper template): the opening force is
+# within 1e-4 at 4 (order 2.7); the trough, the pressures and the finger opening converge as ~h^1
+# (the re-entrant corner where the dome meets the wall): at 4 about 1-2 % of the opening force
+# off, at 8 half that.
+REFERENCE_RESOLUTIONS = (8, 4)
 BENCH_RESOLUTIONS = {"arch": (8, 16, 32, 64), "shell": (8, 16, 32)}
 STORE = Path(__file__).resolve().parents[2] / "docs" / "bench" / "reference"
 
@@ -76,16 +80,18 @@ def _relative_error(m: dict, ref: dict, key: str, scale_key: str | None = None) 
 
 
 def _reference(name: str, spec: GripperSpec, store: Path | None, progress) -> tuple[dict, bool]:
-    """The reference result of `spec` (stored under `name`), and whether it was reused."""
-    key = reference_key(spec, REFERENCE_INDENTER_MM, REFERENCE_RESOLUTION)
-    stored = None if store is None else load_reference(store, name, key)
-    if stored is not None:
-        progress(f"reference: {name} (stored)")
-        return stored, True
-    progress(f"reference: {name}")
-    ref = reference_palm(spec, indenter_radius=REFERENCE_INDENTER_MM, resolution=REFERENCE_RESOLUTION)
+    """The reference result of `spec` (stored under `name`) at the finest stored resolution, else
+    run at the coarsest of REFERENCE_RESOLUTIONS; and whether it was reused."""
+    for n in REFERENCE_RESOLUTIONS if store is not None else ():
+        stored = load_reference(store, name, reference_key(spec, REFERENCE_INDENTER_MM, n))
+        if stored is not None:
+            progress(f"reference: {name} (stored, resolution {n})")
+            return stored, True
+    n = REFERENCE_RESOLUTIONS[-1]
+    progress(f"reference: {name} (resolution {n})")
+    ref = reference_palm(spec, indenter_radius=REFERENCE_INDENTER_MM, resolution=n)
     if store is not None:
-        save_reference(store, name, key, ref)
+        save_reference(store, name, reference_key(spec, REFERENCE_INDENTER_MM, n), ref)
     return ref, False
 
 
@@ -185,18 +191,19 @@ def bench_table(result: dict) -> str:
                      f"{fmt(r['opening_rel_error']):>13}{fmt(r['trigger_rel_error']):>12}"
                      f"{fmt(r.get('pressure_rel_error')):>14}{fmt(r.get('closing_rel_error')):>13}"
                      f"{fmt(r.get('finger_rel_error')):>12}")
-    lines.append(f"reference (felupe, axisymmetric Yeoh, {REFERENCE_INDENTER_MM:g} mm indenter, "
-                 f"{REFERENCE_RESOLUTION} elements through the wall):")
+    lines.append(f"reference (felupe, axisymmetric Yeoh, {REFERENCE_INDENTER_MM:g} mm indenter; n: quad9 "
+                 f"elements through the wall; time: its felupe runs, at n, n/2 and n/4):")
     for name, ref in result["reference"].items():
         if ref["status"] != "ok":
             lines.append(f"  {name:<25} reference failed: {ref['status']}")
             continue
         held = " (held out)" if ref.get("held_out") else ""
-        lines.append(f"  {name + held:<25} F_open {ref['opening_force_N']:.4g} N, F_min {ref['F_min_N']:.4g} N, "
+        lines.append(f"  {name + held:<25} n {ref['model']['resolution']}, F_open {ref['opening_force_N']:.4g} N, F_min {ref['F_min_N']:.4g} N, "
                      f"bistable {ref['bistable']}, opening / closing pressure {ref['opening_pressure_kPa']:.4g} / "
                      f"{_kpa(ref.get('closing_pressure_kPa'))}, "
                      f"finger opening {_deg(ref.get('finger_opening_deg'))}, "
-                     f"{ref['model']['wall_time_s']:.1f} s, est. error {ref['model']['estimated_rel_error']:.2g}")
+                     f"{ref['model']['wall_time_s']:.0f} s{' (stored)' if ref.get('reused') else ''}, "
+                     f"est. error {ref['model']['estimated_rel_error']:.2g}")
     for level, e in result["level_errors"].items():
         lines.append(f"model-form error, {level}: " + ("unknown" if e["rel_error"] is None else f"{e['rel_error']:.3f}")
                      + "; finger opening " + ("unknown" if e.get("finger_rel_error") is None else f"{e['finger_rel_error']:.3f}"))

@@ -1,10 +1,11 @@
 """Stored reference results (DESIGN.md §4, level 3): a felupe run takes minutes, so `gsgcad bench`
 reuses one when everything it depends on is unchanged.
 
-A result is stored as `<dir>/<case>.json`: `key` (the spec's palm numbers, the material law, the
-resolution, the indenter radius in mm, the rim, the mesh grading and the felupe version) and `result` (what
-`reference_palm` returns, arrays as lists). `load_reference` answers only for an equal key, so a
-changed palm, law, mesh or library reruns felupe instead of reusing a stale answer.
+The results of a case are stored in `<dir>/<case>.json`, a list of entries: `key` (the spec's palm
+numbers, the material law, the resolution, the indenter radius in mm, the rim, the mesh grading and
+the felupe version) and `result` (what `reference_palm` returns, arrays as lists). `load_reference`
+answers only for an equal key, so a changed palm, law, mesh or library reruns felupe instead of
+reusing a stale answer.
 """
 
 from __future__ import annotations
@@ -42,18 +43,21 @@ def _plain(x):
     return x
 
 
+def _entries(path: Path) -> list[dict]:
+    return json.loads(path.read_text()) if path.is_file() else []
+
+
 def save_reference(directory: str | Path, case: str, key: dict, result: dict) -> Path:
-    """Write `result` under `key` as `<directory>/<case>.json`; returns the path."""
+    """Store `result` under `key` in `<directory>/<case>.json` (replacing one under an equal key)."""
     path = Path(directory) / f"{case}.json"
+    key = json.loads(json.dumps(key))
+    entries = [e for e in _entries(path) if e["key"] != key] + [{"key": key, "result": _plain(result)}]
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps({"key": key, "result": _plain(result)}, indent=1) + "\n")
+    path.write_text(json.dumps(entries, indent=1) + "\n")
     return path
 
 
 def load_reference(directory: str | Path, case: str, key: dict) -> dict | None:
-    """The stored result of `case` when it was computed under an equal `key`, else None."""
-    path = Path(directory) / f"{case}.json"
-    if not path.is_file():
-        return None
-    stored = json.loads(path.read_text())
-    return stored["result"] if stored.get("key") == json.loads(json.dumps(key)) else None
+    """The stored result of `case` computed under an equal `key`, else None."""
+    key = json.loads(json.dumps(key))
+    return next((e["result"] for e in _entries(Path(directory) / f"{case}.json") if e["key"] == key), None)

@@ -37,25 +37,31 @@ def test_a_result_is_reused_only_under_the_key_it_was_computed_with(tmp_path, sp
                   key | {"felupe": "0.0"}):
         assert load_reference(tmp_path, "case", other) is None
     assert load_reference(tmp_path, "other_case", key) is None
+    # another resolution of the same case is kept beside it
+    save_reference(tmp_path, "case", reference_key(spec, 1.0, 8), result | {"opening_force_N": 0.31})
+    assert load_reference(tmp_path, "case", key)["opening_force_N"] == 0.3
+    assert load_reference(tmp_path, "case", reference_key(spec, 1.0, 8))["opening_force_N"] == 0.31
 
 
-def test_bench_reuses_a_stored_reference_and_runs_felupe_for_a_missing_one(tmp_path, spec, monkeypatch):
+def test_bench_reuses_the_finest_stored_reference_and_runs_felupe_for_a_missing_one(tmp_path, spec, monkeypatch):
+    fine, coarse = bench_module.REFERENCE_RESOLUTIONS[0], bench_module.REFERENCE_RESOLUTIONS[-1]
     stored = {k: 0.1 for k in ("opening_force_N", "opening_pressure_kPa", "finger_opening_deg")} | {
         "F_min_N": -0.02, "trigger_force_N": 0.02, "bistable": True, "bistability_margin": 0.2,
-        "closing_pressure_kPa": -0.01, "model": {"wall_time_s": 100.0}}
-    key = reference_key(spec, bench_module.REFERENCE_INDENTER_MM, bench_module.REFERENCE_RESOLUTION)
-    save_reference(tmp_path, spec.name, key, stored)
+        "closing_pressure_kPa": -0.01, "model": {"wall_time_s": 100.0, "resolution": fine}}
+    r = bench_module.REFERENCE_INDENTER_MM
+    save_reference(tmp_path, spec.name, reference_key(spec, r, coarse), stored | {"opening_force_N": 0.2})
+    save_reference(tmp_path, spec.name, reference_key(spec, r, fine), stored)
     ran = []
 
     def felupe(s, **kw):
-        ran.append(s.name)
+        ran.append((s.name, kw["resolution"]))
         return stored
 
     monkeypatch.setattr(bench_module, "reference_palm", felupe)
     monkeypatch.setattr(bench_module, "BENCH_RESOLUTIONS", {})
     out = bench_module.bench(spec, repeat=1, progress=lambda m: None, store=tmp_path)
-    assert out["reference"][spec.name]["reused"] and not out["reference"]["thin_dome"]["reused"]
-    assert spec.name not in ran and "thin_dome" in ran
-    assert load_reference(tmp_path, "thin_dome", reference_key(bench_module.hard_cases(spec)["thin_dome"],
-                                                                bench_module.REFERENCE_INDENTER_MM,
-                                                                bench_module.REFERENCE_RESOLUTION)) is not None
+    assert out["reference"][spec.name]["reused"] and out["reference"][spec.name]["opening_force_N"] == 0.1
+    assert not out["reference"]["thin_dome"]["reused"]
+    assert ("thin_dome", coarse) in ran and all(name != spec.name for name, _ in ran)
+    thin = bench_module.hard_cases(spec)["thin_dome"]
+    assert load_reference(tmp_path, "thin_dome", reference_key(thin, r, coarse)) is not None
