@@ -7,7 +7,8 @@ defined where a level or the reference is monostable (F_min > 0, no trigger forc
 pressure_rel_error = |p_open − p_open,ref| / p_open,ref; closing_rel_error = |p_close −
 p_close,ref| / p_open,ref (like the trough's); finger_rel_error the same of the rim's
 rotation at the open state (the fingers' swing). Times: median wall time of `repeat` runs of
-both paths (palm centre and pressure) in this process.
+both paths (palm centre and pressure: all metrics) and of the palm-centre path alone (the forces) in
+this process.
 The worst error of each level at its finest resolution, over the hard geometries and the held-out
 ones (geometries no constant of a level was fitted on: the other templates), is that level's
 model-form error, which `analyze_palm` adds to its Richardson estimate (`level_errors.json`).
@@ -37,7 +38,7 @@ REFERENCE_INDENTER_MM = 1.0  # the reduced levels load the apex by a point: comp
 # (the re-entrant corner where the dome meets the wall): at 4 about 1-2 % of the opening force
 # off, at 8 half that.
 REFERENCE_RESOLUTIONS = (8, 4)
-BENCH_RESOLUTIONS = {"arch": (8, 16, 32, 64), "shell": (8, 16, 32)}
+BENCH_RESOLUTIONS = {"arch": (8, 16, 32, 64), "shell": (8, 16, 32, 64)}
 STORE = Path(__file__).resolve().parents[2] / "docs" / "bench" / "reference"
 
 
@@ -117,6 +118,7 @@ def bench(base: GripperSpec, repeat: int = 3, progress=print, held_out: dict[str
                 progress(f"{name}: {level} {n}")
                 try:
                     runs = [run_level(spec, level, n) for _ in range(repeat)]
+                    point = [run_level(spec, level, n, pressure=False) for _ in range(repeat)]
                 except Exception as e:  # noqa: BLE001 - a failing level is a bench result, not a crash
                     rows.append({"case": name, "level": level, "resolution": n, "status": str(e)})
                     continue
@@ -124,6 +126,7 @@ def bench(base: GripperSpec, repeat: int = 3, progress=print, held_out: dict[str
                 eo, et = _errors(m, reference[name])
                 rows.append({"case": name, "level": level, "resolution": n, "status": "ok",
                              "wall_time_s": statistics.median(r.wall_time_s for r in runs),
+                             "point_time_s": statistics.median(r.wall_time_s for r in point),
                              "opening_rel_error": eo, "trigger_rel_error": et,
                              "pressure_rel_error": _relative_error(m, reference[name], "opening_pressure_kPa"),
                              "closing_rel_error": _relative_error(m, reference[name], "closing_pressure_kPa",
@@ -180,14 +183,15 @@ def write_level_errors(errors: dict) -> None:
 
 
 def bench_table(result: dict) -> str:
-    lines = [f"{'case':<14}{'level':<7}{'n':>4}{'time s':>9}{'opening err':>13}{'trough err':>12}{'pressure err':>14}{'closing err':>13}{'finger err':>12}",
-             "-" * 98]
+    lines = [f"{'case':<14}{'level':<7}{'n':>4}{'force s':>9}{'all s':>8}{'opening err':>13}{'trough err':>12}{'pressure err':>14}{'closing err':>13}{'finger err':>12}",
+             "-" * 106]
     fmt = lambda x: "—" if x is None else f"{x:.3f}"  # noqa: E731
     for r in result["rows"]:
         if r["status"] != "ok":
             lines.append(f"{r['case']:<14}{r['level']:<7}{r['resolution']:>4}  failed: {r['status']}")
             continue
-        lines.append(f"{r['case']:<14}{r['level']:<7}{r['resolution']:>4}{r['wall_time_s']:>9.3f}"
+        lines.append(f"{r['case']:<14}{r['level']:<7}{r['resolution']:>4}{r.get('point_time_s', float('nan')):>9.3f}"
+                     f"{r['wall_time_s']:>8.3f}"
                      f"{fmt(r['opening_rel_error']):>13}{fmt(r['trigger_rel_error']):>12}"
                      f"{fmt(r.get('pressure_rel_error')):>14}{fmt(r.get('closing_rel_error')):>13}"
                      f"{fmt(r.get('finger_rel_error')):>12}")
