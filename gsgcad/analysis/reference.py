@@ -15,12 +15,18 @@ opening pressure, where the path (traced on through the snap, folding back in d)
 
 Accuracy: each path is also run at half the resolution (and a quarter, when that is whole). With
 three resolutions the convergence order of each metric is measured; with two, p = 1 is assumed
-(conservative for the forces: on the paper template the measured orders are 3.6 for the opening
-force and 1.3 for the opening pressure, but 0.65 for F_min, which two resolutions underestimate;
-the chamber's corner where the dome meets the wall is re-entrant). The change between the two
-finest, divided by 2^p - 1 and relative to the metric (F_min: to F_open), is the metric's entry in
-`rel_error_by_metric`; `estimated_rel_error` is their maximum. The axisymmetric model cannot show
-the non-axisymmetric bifurcations of thin caps (the shell level checks those), and the metrics are
+(what the slow metrics show: on the paper template over resolutions 8, 4, 2 the measured orders
+are 2.7 for the opening force, but 0.97 for F_min, 0.71 for the opening pressure, 0.95 for the
+closing pressure and 0.93 for the finger opening; over 4, 2, 1 F_min's was 0.55). The change
+between the two finest, divided by 2^p - 1 and relative to the metric (F_min: to F_open), is the
+metric's entry in `rel_error_by_metric`; `estimated_rel_error` is their maximum. What is slow is
+the chamber's re-entrant corner where the dome's chamber-side skin meets the wall (its stresses are
+singular): a mesh graded towards it (`grading`) moves F_min, the pressures and the finger opening
+towards the uniform meshes' extrapolation (paper template, resolution 4 graded as 2: F_min −0.0908 N
+against −0.0852 uniform at 4, −0.0884 at 8, −0.0918 extrapolated), but its own changes over 1, 2, 4
+do not shrink yet (a second slow part, not traced; the contact patch under a 1 mm indenter spans
+few elements), so it is not the default. The axisymmetric model cannot show the
+non-axisymmetric bifurcations of thin caps (the shell level checks those), and the metrics are
 read off a sampled path (limit points refined by a parabola).
 """
 
@@ -49,7 +55,7 @@ ERROR_METRICS = ("opening_force_N", "F_min_N", "opening_pressure_kPa", "closing_
 PRESSURE_CHANGE = 0.1  # largest pressure change per step, of the largest pressure so far
 RISE = 0.1            # a monostable pressure path stops once p has risen this much of its drop past its minimum
 PAST_PEAK = 0.9       # without the closing pressure, the path stops once p has fallen to this fraction of its maximum
-RICHARDSON_ORDER = 1  # assumed with two resolutions: measured 0.65 (F_min) to 3.6 (F_open)
+RICHARDSON_ORDER = 1  # assumed with two resolutions: measured 0.7-1 (all but F_open, 2.7) over 8, 4, 2
 ORDER_MIN, ORDER_MAX = 0.5, 4.0  # a measured order is clipped to these
 
 

@@ -22,10 +22,10 @@ def _polygon_area(p: np.ndarray) -> float:
     return 0.5 * abs(np.dot(x, np.roll(y, 1)) - np.dot(y, np.roll(x, 1)))
 
 
-@pytest.mark.parametrize("resolution", [1, 3])
-def test_mesh_fills_the_palm_outline(templates, resolution):
+@pytest.mark.parametrize("resolution, grading", [(1, 1.0), (3, 1.0), (2, 2.0)])
+def test_mesh_fills_the_palm_outline(templates, resolution, grading):
     spec = templates["gsg_paper"]
-    pm = palm_mesh(spec, resolution)
+    pm = palm_mesh(spec, resolution, grading=grading)
     region = fem.RegionBiQuadraticQuad(pm.mesh)
     assert np.all(region.dV > 0)
     # The outline's chords leave at most sagitta x chord per segment between them and the skins'
@@ -35,6 +35,28 @@ def test_mesh_fills_the_palm_outline(templates, resolution):
     gap = abs(region.dV.sum() - _polygon_area(outline))
     assert gap <= spec.mesh.chord_tolerance * chords
     assert pm.mesh.points[pm.axis, RADIAL] == pytest.approx(0.0)
+
+
+def _corner_element(spec, resolution, grading):
+    """The size (mm, square root of its area) of the element at the re-entrant corner."""
+    from gsgcad.geometry.profile import palm_meridian
+
+    pm = palm_mesh(spec, resolution, grading=grading)
+    corner = np.flatnonzero(np.all(np.isclose(pm.mesh.points, pm.mesh.points[pm.upper[-1]]), axis=1))
+    area = fem.RegionBiQuadraticQuad(pm.mesh).dV.sum(axis=0)
+    cells = np.flatnonzero(np.isin(pm.mesh.cells, corner).any(axis=1))
+    assert pm.mesh.points[pm.upper[-1], RADIAL] == pytest.approx(palm_meridian(spec, 2).base_radius)
+    return float(np.sqrt(area[cells].min()))
+
+
+def test_a_graded_mesh_refines_the_corner_as_size_to_the_grading(templates):
+    """Radical grading 2: the corner's elements shrink as h^2 when the mesh is refined; uniform ones as h."""
+    spec = templates["gsg_paper"]
+    uniform = [_corner_element(spec, n, 1.0) for n in (2, 4)]
+    graded = [_corner_element(spec, n, 2.0) for n in (2, 4)]
+    assert uniform[0] / uniform[1] == pytest.approx(2.0, rel=0.05)
+    assert graded[0] / graded[1] == pytest.approx(4.0, rel=0.15)
+    assert graded[1] < uniform[1] / 4
 
 
 def test_yeoh_derivatives_match_finite_differences():
