@@ -18,11 +18,14 @@ from gsgcad.spec import GripperSpec
 # Bending thickness of the rim block's two elements over the block's height t/cos(phi_rim). A
 # calibration, not a derivation: the block is short and deep (its own bending is no shell's), and
 # the dome's chamber-side skin meets the wall in a re-entrant corner whose compliance no shell has.
-# Measured against the reference level (docs/bench): the trough, the bistability, is steep in it
-# (x0.6: 3-7 % of the opening force too bistable; x0.9: 4-7 % too little); 0.7 brings it within
-# 2.6 % on the four bench geometries; the opening force moves < 1 %. Held out of the fit, the other
-# two templates and the paper palm with a 0.45 mm rim: trough within 1.2 %, opening force 1.8-3.1 %.
-JUNCTION_BENDING = 0.7
+# Measured against the reference level at 8 quad9 elements through the wall (docs/bench/reference),
+# the shell at 64 elements: the trough, the bistability, is steep in it (about 3 % of the opening
+# force per 0.1); the opening force moves < 0.2 %. Fitted as the smallest worst trough error on
+# gsg_paper, near_border and thick_deep: 0.68 (+1.4, +0.6, -1.5 % of the opening force; 0.70, the
+# fit against the coarser reference at 4, gives +2.0, +1.2, -0.6 %; the references' own trough
+# estimates are 1.1, 0.7 and 4 %). Held out of the fit, the other two templates (reference at 4):
+# -0.5 % (berry_small), +0.3 % (large_50).
+JUNCTION_BENDING = 0.68
 
 
 def shell_case(spec: GripperSpec, dome_elements: int = 32, load: str = "point", harmonics: int | None = None) -> dict:
