@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gsgcad.analysis.snap_metrics import first_lobe
+
 
 @dataclass(frozen=True)
 class SnapReading:
@@ -97,9 +99,14 @@ def palm_centre_metrics(answer: dict) -> dict:
 
 
 def pressure_metrics(answer: dict) -> dict:
-    """Opening pressure (first maximum of the pressure path, kPa) and closing pressure (the
-    following minimum: negative when a vacuum must snap the open palm back; kPa). The closing
-    pressure is reported only when the palm stays open at zero pressure."""
-    _, _, r = read_path(answer)
-    bistable = r.trough is not None and r.trough < 0 and r.open_at is not None
-    return {"opening_pressure_kPa": r.peak, "closing_pressure_kPa": r.trough if bistable else None}
+    """Opening pressure (first maximum of the pressure path, kPa) and closing pressure (the minimum
+    of the first negative lobe after it: a vacuum must snap the open palm back; kPa). The closing
+    pressure is reported only when the palm stays open at zero pressure. Past the snap a thin dome's
+    path may ripple through further snaps and lobes (each a jump between axisymmetric shapes); the
+    first lobe is the one the reference level traces."""
+    d, p, r = read_path(answer)
+    closing = None
+    if r.trough is not None and r.trough < 0 and r.open_at is not None:
+        peak = int(np.flatnonzero((p == r.peak) & (d == r.peak_travel))[0])
+        closing = float(p[first_lobe(p, peak)[0]])
+    return {"opening_pressure_kPa": r.peak, "closing_pressure_kPa": closing}

@@ -29,6 +29,9 @@ RESOLUTIONS = {"arch": (8, 16, 32, 64, 128), "shell": (8, 16, 32, 64)}
 FORCE_KEYS = ("opening_force_N", "trigger_force_N")
 PRESSURE_KEYS = ("opening_pressure_kPa", "closing_pressure_kPa")
 ORDER = 2  # both levels' elements converge as h² in these loads
+# the trough's and the closing pressure's errors are relative to the opening force and pressure (as
+# the bench measures the model-form error): near the monostable border they are themselves near 0
+SCALES = {"trigger_force_N": "opening_force_N", "closing_pressure_kPa": "opening_pressure_kPa"}
 
 
 def level_errors() -> dict:
@@ -69,8 +72,9 @@ def run_level(spec: GripperSpec, level: str, resolution: int, pressure: bool = T
     return LevelRun(level, resolution, metrics, point, press, time.perf_counter() - t0)
 
 
-def richardson(coarse: dict, fine: dict, keys) -> float:
-    """Largest relative change between two resolutions scaled to the fine one's error, (f − c)/(2^p − 1)."""
+def richardson(coarse: dict, fine: dict, keys, scales: dict[str, str] | None = None) -> float:
+    """Largest relative change between two resolutions scaled to the fine one's error, (f − c)/(2^p − 1),
+    each relative to the fine value of the metric `scales` names for it (default: itself)."""
     worst = 0.0
     for k in keys:
         a, b = coarse.get(k), fine.get(k)
@@ -78,7 +82,8 @@ def richardson(coarse: dict, fine: dict, keys) -> float:
             continue
         if a is None or b is None:
             return float("inf")  # a metric appears or vanishes between resolutions: not converged
-        worst = max(worst, abs(b - a) / (2**ORDER - 1) / max(abs(b), 1e-300))
+        scale = fine.get((scales or {}).get(k, k))
+        worst = max(worst, abs(b - a) / (2**ORDER - 1) / max(abs(scale if scale is not None else b), 1e-300))
     return worst
 
 
@@ -103,7 +108,7 @@ def analyze_palm(spec: GripperSpec, level: str | None = None, tolerance: float |
         for n in RESOLUTIONS[lv]:
             run = run_level(spec, lv, n, pressure)
             if prev is not None:
-                disc = richardson(prev.metrics, run.metrics, keys)
+                disc = richardson(prev.metrics, run.metrics, keys, SCALES)
                 if disc <= target or n == RESOLUTIONS[lv][-1]:
                     return run, _model(run, disc, form[lv], tol, prev)
             prev = run

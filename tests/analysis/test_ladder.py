@@ -68,3 +68,14 @@ def test_only_what_is_asked_is_computed(calls):
     errors(arch=0.02, shell=0.005)
     analyze_palm(spec, tolerance=0.05, pressure=False)
     assert made and not any(c[2] for c in made)
+
+
+def test_trough_and_closing_changes_are_relative_to_the_opening_ones():
+    # near the monostable border the trigger force is itself near zero: a change of 0.003 N in it is
+    # 1 % of an opening force of 0.1 N (what the model-form error is relative to), not 100 % of it
+    coarse = {"opening_force_N": 0.1, "trigger_force_N": 0.006, "opening_pressure_kPa": 1.0, "closing_pressure_kPa": -0.02}
+    fine = {"opening_force_N": 0.1, "trigger_force_N": 0.003, "opening_pressure_kPa": 1.0, "closing_pressure_kPa": -0.05}
+    keys = ("opening_force_N", "trigger_force_N")
+    assert palm.richardson(coarse, fine, keys) == pytest.approx(1.0 / 3)
+    assert palm.richardson(coarse, fine, keys, palm.SCALES) == pytest.approx(0.01)
+    assert palm.richardson(coarse, fine, ("closing_pressure_kPa",), palm.SCALES) == pytest.approx(0.01)

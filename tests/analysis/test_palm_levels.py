@@ -47,6 +47,17 @@ def test_metrics_of_a_closed_form_path():
     assert p == {"opening_pressure_kPa": pytest.approx(fmax), "closing_pressure_kPa": pytest.approx(fmin)}
 
 
+def test_closing_pressure_is_the_first_lobe_past_the_opening_pressure():
+    # past the snap a thin dome's pressure path may ripple through further snaps: a second, deeper
+    # lobe (-0.17 after -0.10, as the shell's thin dome) is not the closing pressure
+    p = [0.0, 0.6, 0.63, 0.3, -0.05, -0.10, -0.05, 0.2, 0.9, 0.2, -0.17, -0.02, 0.0, 0.5]
+    d = [0.0, 1.0, 1.4, 3.0, 5.0, 5.3, 5.0, 4.0, 2.1, 5.0, 6.9, 15.0, 15.5, 16.0]
+    ans = {"path": {"displacement": [-x for x in d], "load_factor": p},
+           "limit_points": [{"kind": "max", "load_factor": 0.63, "displacement": -1.4}], "bifurcations": [],
+           "stable_states": [{"load_factor": 0.0, "displacement": -15.5}]}
+    assert pressure_metrics(ans) == {"opening_pressure_kPa": 0.63, "closing_pressure_kPa": -0.10}
+
+
 def test_monostable_path_has_no_trigger():
     ans, *_ = synthetic_answer(b=3.0, c=5.0)
     F = np.asarray(ans["path"]["load_factor"]) + 10.0  # lifted: never negative, no open state
