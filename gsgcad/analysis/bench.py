@@ -35,8 +35,8 @@ REFERENCE_INDENTER_MM = 1.0  # the reduced levels load the apex by a point: comp
 # stored result (a felupe run at 8 takes 20 min to over an hour a geometry on a shared core); with
 # none stored it runs the last. Convergence (8, 4, 2 on the paper template): the opening force is
 # within 1e-4 at 4 (order 2.7); the trough, the pressures and the finger opening converge as ~h^1
-# (the re-entrant corner where the dome meets the wall): at 4 about 1-2 % of the opening force
-# off, at 8 half that.
+# (the re-entrant corner where the dome meets the wall): F_min moved 0.7-1.7 % of the opening force
+# from 4 to 8 (near_border, gsg_paper, thick_deep), so at 8 it is still about that far off.
 REFERENCE_RESOLUTIONS = (8, 4)
 BENCH_RESOLUTIONS = {"arch": (8, 16, 32, 64), "shell": (8, 16, 32, 64)}
 STORE = Path(__file__).resolve().parents[2] / "docs" / "bench" / "reference"
