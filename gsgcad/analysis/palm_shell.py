@@ -18,14 +18,15 @@ from gsgcad.spec import GripperSpec
 # Bending thickness of the rim block's two elements over the block's height t/cos(phi_rim). A
 # calibration, not a derivation: the block is short and deep (its own bending is no shell's), and
 # the dome's chamber-side skin meets the wall in a re-entrant corner whose compliance no shell has.
-# Measured against the reference level at 8 quad9 elements through the wall (docs/bench/reference),
-# the shell at 64 elements: the trough, the bistability, is steep in it (about 3 % of the opening
-# force per 0.1); the opening force moves < 0.2 %. Fitted as the smallest worst trough error on
-# gsg_paper, near_border and thick_deep: 0.68 (+1.4, +0.6, -1.5 % of the opening force; 0.70, the
-# fit against the coarser reference at 4, gives +2.0, +1.2, -0.6 %; the references' own trough
-# estimates are 1.1, 0.7 and 4 %). Held out of the fit, the other two templates (reference at 4):
-# -0.5 % (berry_small), +0.3 % (large_50).
-JUNCTION_BENDING = 0.68
+# The trough, the bistability, is steep in it (about 3 % of the opening force per 0.1); the
+# opening force moves < 0.2 %. 0.70 was fitted against the reference at 4 quad9 elements through
+# the wall. Against the reference at 8 (docs/bench/reference), the shell at 64 elements: +2.0, +1.2,
+# -0.6 % of the opening force on gsg_paper, near_border, thick_deep (the references' own trough
+# estimates 1.1, 0.7, 4 %), held out berry_small +1.4 %, large_50 (reference at 4) +0.9 %. The
+# smallest worst error on the three would be 0.68 (+1.4, +0.6, -1.5 %; berry_small +0.8 %), not
+# applied: with it berry_small's grasp program ends "optimal_inaccurate" in Clarabel (grasp_socp),
+# and `gsgcad analyze` fails there.
+JUNCTION_BENDING = 0.7
 
 
 def shell_case(spec: GripperSpec, dome_elements: int = 32, load: str = "point", harmonics: int | None = None) -> dict:
