@@ -13,12 +13,15 @@ object wedge into the palm and hold with no finger at all, while pulled away it 
 
 from __future__ import annotations
 
+import warnings
+
 import cvxpy as cp
 import numpy as np
 
 from gsgcad.analysis.contact import Contact
 from gsgcad.errors import AnalysisError
 
+HOLD_TOL = 1e-6  # relative residual an "almost solved" answer must meet to be taken (`_holds`)
 ARM_FLOOR = 1.0  # mm: a contact whose normal force hardly opens its finger (arm below this) is
 #                  limited as if its arm were this; a rigid lever would carry it without bound.
 
@@ -53,13 +56,37 @@ def max_load(contacts: tuple[Contact, ...], moment_limits: dict[int, float], fri
     cons = [N >= 0, cp.SOC(cp.multiply(mu, N), T, axis=0),
             F @ x + s * direction + fixed == 0, M @ x == 0]
     fingers = sorted(i for i in moment_limits if any(c.body == i for c in contacts))
+    limits = None
     if fingers:
-        L = np.array([[max(c.arm, ARM_FLOOR) if c.body == i else 0.0 for c in contacts] for i in fingers])
-        cons.append(L @ N <= np.array([moment_limits[i] for i in fingers]))
+        limits = (np.array([[max(c.arm, ARM_FLOOR) if c.body == i else 0.0 for c in contacts] for i in fingers]),
+                  np.array([moment_limits[i] for i in fingers]))
+        cons.append(limits[0] @ N <= limits[1])
     problem = cp.Problem(cp.Maximize(s), cons)
-    problem.solve(solver=cp.CLARABEL)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # "may be inaccurate": judged below, not by the warning
+        problem.solve(solver=cp.CLARABEL)
     if problem.status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
         return 0.0
-    if problem.status != cp.OPTIMAL:
+    almost = problem.status == cp.OPTIMAL_INACCURATE and _holds(x.value, s.value, F, M, mu, limits, direction, fixed)
+    if problem.status != cp.OPTIMAL and not almost:
         raise AnalysisError(f"grasp force balance: solver ended {problem.status}")
     return float(s.value)
+
+
+def _holds(x: np.ndarray, s: float, F: np.ndarray, M: np.ndarray, mu: np.ndarray, limits, direction: np.ndarray,
+           fixed: np.ndarray) -> bool:
+    """Whether a solution Clarabel calls only almost solved (its duality gap stalled just above
+    its 1e-8, under its reduced 5e-5: seen with three symmetric contacts, whose moment rows are
+    nearly dependent) is a grasp: force and moment balance, friction cones and finger limits hold
+    to HOLD_TOL of the load. A feasible s can only be below the largest, by at most that gap."""
+    m = len(mu)
+    N, T = x[:m], np.stack([x[m:2 * m], x[2 * m:]])
+    scale = max(abs(s), float(np.linalg.norm(fixed)), 1e-9)
+    ok = (np.linalg.norm(F @ x + s * direction + fixed) <= HOLD_TOL * scale
+          and np.linalg.norm(M @ x) <= HOLD_TOL * scale * max(1.0, float(np.abs(M).max()))
+          and np.all(N >= -HOLD_TOL * scale)
+          and np.all(np.linalg.norm(T, axis=0) <= mu * N + HOLD_TOL * scale))
+    if limits is not None:
+        L, lim = limits
+        ok = ok and bool(np.all(L @ N <= lim * (1 + HOLD_TOL)))
+    return bool(ok)

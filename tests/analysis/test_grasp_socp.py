@@ -56,3 +56,22 @@ def test_a_fixed_load_beyond_reach_is_not_held():
     fixed = 1.01 * hand_solved(alpha, mu) * DOWN
     side = np.array([0.0, 1.0, 0.0])
     assert max_load(two_contacts(alpha), {0: M, 1: M}, mu, side, fixed, np.zeros(3)) == 0.0
+
+
+def test_three_symmetric_contacts_that_clarabel_only_almost_solves():
+    """berry_small's grape held by three fingers 120° apart (the contacts as the closure found them,
+    normals 3.57° below the horizontal): Clarabel's gap stalls at 1.08e-8 and it reports
+    optimal_inaccurate. The answer is taken once its balance, cones and limits are checked, and it
+    is the three-contact form of the closed form above, 3 (M/arm) (sin α + μ cos α) (the three
+    normals and arms agree to 1e-10)."""
+    rows = [([0.998059944805931, 0.0, -0.06226031299296716], [9.0, 0.0, -3.461432026683509], 3.5512201426403243),
+            ([-0.4990299724627652, 0.8643452666605695, -0.0622603130837052],
+             [-4.499999999999998, 7.794228634059948, -3.461432026683509], 3.551220142761375),
+            ([-0.49902997239882524, -0.8643452667036593, -0.062260312997991195],
+             [-4.5000000000000036, -7.794228634059945, -3.461432026683509], 3.551220142647026)]
+    contacts = tuple(Contact(point=np.array(p), normal=np.array(n), body=i, arm=a, s=0.0)
+                     for i, (n, p, a) in enumerate(rows))
+    moment, mu = 17.130752395272392, 0.5
+    got = max_load(contacts, {0: moment, 1: moment, 2: moment}, mu, DOWN, np.zeros(3), np.array([0.0, 0.0, -2.9000000000000004]))
+    alpha = math.asin(0.06226031299296716)
+    assert got == pytest.approx(3 * (moment / rows[0][2]) * (math.sin(alpha) + mu * math.cos(alpha)), rel=1e-6)
