@@ -9,6 +9,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 
 def plot_bench(result: dict, path: str) -> None:
+    """Both panels are the palm-centre path's metrics: plotted against that path's own time
+    (`point_time_s`, the trigger-force goal's), not both paths' (`wall_time_s`)."""
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.2), dpi=120, sharey=True)
     markers = {"arch": "o", "shell": "s"}
     cases = [c for c, ref in result["reference"].items() if ref["status"] == "ok"]
@@ -18,14 +20,14 @@ def plot_bench(result: dict, path: str) -> None:
                 rows = [r for r in result["rows"] if r["case"] == case and r["level"] == level
                         and r["status"] == "ok" and r[key] is not None]
                 if rows:
-                    ax.plot([r[key] for r in rows], [r["wall_time_s"] for r in rows], marker=mk, color=f"C{ci}",
+                    ax.plot([r[key] for r in rows], [r["point_time_s"] for r in rows], marker=mk, color=f"C{ci}",
                             ls="-" if level == "arch" else "--", label=f"{case} {level}")
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel(f"relative error of the {title} vs reference")
         ax.axvline(0.01, color="k", lw=0.6, ls=":")
         ax.set_title(title)
-    axes[0].set_ylabel("median wall time (s)")
+    axes[0].set_ylabel("median wall time of the palm-centre path (s)")
     axes[1].legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path)
