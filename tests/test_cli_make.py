@@ -75,3 +75,32 @@ def test_analyze_json_on_every_template(template):
     assert {o["name"] for o in a["objects"]} == {"grape_18", "blueberry_12"} if template == "berry_small" else True
     for o in a["objects"]:
         assert set(o) >= {"name", "grasp_mode", "holding_force_N", "safety_factor", "feasible"}
+
+
+def _timeless(x):
+    """An analysis record without its measured times (the one thing a rerun may change)."""
+    if isinstance(x, dict):
+        return {k: _timeless(v) for k, v in x.items() if k != "wall_time_s"}
+    if isinstance(x, list):
+        return [_timeless(v) for v in x]
+    return x
+
+
+def test_same_spec_same_bytes_but_the_measured_time(made, tmp_path):
+    import re
+
+    first = made[0]
+    again = tmp_path / "again"
+    r = run("make", ROOT / "templates" / "gsg_paper.yaml", "-o", again, "--quiet", *FAST)
+    assert r.returncode == 0, r.stderr
+    files = sorted(p.relative_to(first) for p in first.rglob("*") if p.is_file())
+    assert files == sorted(p.relative_to(again) for p in again.rglob("*") if p.is_file())
+    timed = re.compile(r"; [0-9.e+-]+ s\.")  # the report's model line ends with the analysis's time
+    for f in files:
+        a, b = (first / f).read_bytes(), (again / f).read_bytes()
+        if f.name == "analysis.json":
+            assert _timeless(json.loads(a)) == _timeless(json.loads(b))
+        elif f.name in ("report.md", "report.html"):
+            assert timed.sub("", a.decode()) == timed.sub("", b.decode()), f
+        else:
+            assert a == b, f
