@@ -41,3 +41,10 @@ def yeoh_constants(m: Material) -> tuple[float, float, float]:
     """The silicone's Yeoh fit, or the neo-Hookean law of its small-strain modulus
     (C10 = mu/2, mu = E / (2(1 + nu))), MPa."""
     return YEOH_FITS.get(m.name, (m.E / (4 * (1 + m.nu)), 0.0, 0.0))
+
+
+def bulk_modulus(m: Material) -> float:
+    """Bulk modulus of the silicone's Yeoh law (MPa): K = 2 mu (1 + nu) / (3 (1 - 2 nu)) with its
+    shear modulus mu = 2 C10 and its Poisson's ratio, so the law's small-strain nu is the table's."""
+    mu = 2 * yeoh_constants(m)[0]
+    return 2 * mu * (1 + m.nu) / (3 * (1 - 2 * m.nu))

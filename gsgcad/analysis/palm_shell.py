@@ -11,7 +11,7 @@ import numpy as np
 
 from gsgcad.analysis.palm_arch import KPA, TRAVEL
 from gsgcad.geometry.profile import palm_meridian
-from gsgcad.materials import material, yeoh_constants
+from gsgcad.materials import bulk_modulus, material, yeoh_constants
 from gsgcad.spec import GripperSpec
 
 
@@ -66,8 +66,10 @@ def shell_case(spec: GripperSpec, dome_elements: int = 32, load: str = "point", 
         "thickness": thickness,
         "bending_thickness": bending,
         "E": mat.E, "nu": mat.nu,
-        # silicone membranes strain 10-25 % as the dome everts: the rubber's own law, as the reference's
-        **({"yeoh": list(yeoh_constants(mat))} if mat.elastomer else {}),
+        # silicone membranes strain 10-25 % as the dome everts: the rubber's own law, as the
+        # reference's, nearly incompressible at the material's nu (incompressible, the palm came
+        # out 2 % stiffer than the reference in opening force and 3 % in opening pressure)
+        **({"yeoh": [*yeoh_constants(mat), bulk_modulus(mat)]} if mat.elastomer else {}),
         "edges": {"start": "apex", "end": "clamped"},
         "loads": {},
         "control": {"dof": "apex_z", "max_abs": TRAVEL * spec.palm.dome_rise},

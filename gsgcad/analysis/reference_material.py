@@ -13,7 +13,7 @@ import numpy as np
 from felupe import NeoHooke
 from felupe.math import det, dya
 
-from gsgcad.materials import Material, yeoh_constants
+from gsgcad.materials import Material, bulk_modulus, yeoh_constants
 
 
 @dataclass(frozen=True)
@@ -39,10 +39,7 @@ class Hyperelastic:
 def hyperelastic(material: Material) -> Hyperelastic:
     """The material's Yeoh fit, or for a silicone without one the neo-Hookean law of its small-strain
     modulus (C10 = μ/2, μ = E / (2(1 + ν))); the bulk modulus from its ν: K = 2μ(1 + ν) / (3(1 − 2ν))."""
-    nu = material.nu
-    C10, C20, C30 = yeoh_constants(material)
-    mu = 2 * C10
-    return Hyperelastic(C10, C20, C30, 2 * mu * (1 + nu) / (3 * (1 - 2 * nu)))
+    return Hyperelastic(*yeoh_constants(material), bulk_modulus(material))
 
 
 class YeohIsochoric:

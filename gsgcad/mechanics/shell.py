@@ -6,6 +6,7 @@ The shell case (a dict, e.g. parsed JSON; units mm, N, MPa, rad):
      "thickness": 1.0 | [t per segment],
      "bending_thickness": [t per segment],   # optional: the bending's, where not "thickness"
      "E": 1.0, "nu": 0.3,
+     "yeoh": [C10, C20, C30] | [C10, C20, C30, K],   # optional rubber membrane (MPa), see below
      "edges": {"start": "apex", "end": "clamped"},
      "springs": {"end": {"radial": k, "axial": k, "rot": k}},      # optional
      "loads": {"apex": -1.0,            # axial point load at an apex start (N, +z up)
@@ -32,6 +33,9 @@ The shell case (a dict, e.g. parsed JSON; units mm, N, MPa, rad):
   "start_z"), "start_r", "end_rot", ... or {"node": i, "dof": "r" | "z" | "rot"};
   "rot" turns the meridian's tangent counter-clockwise in the (r, z) plane (rad).
   The path starts unloaded and increases lam first.
+- yeoh: the membrane is a Yeoh sheet in plane stress instead of a linear one: incompressible,
+  or nearly so with bulk modulus K (the volumetric energy K (J - 1)^2 / 2, felupe's); E and nu
+  are then not used, bending is linear at the law's small-strain modulus.
 - harmonics: check stability against cos(n theta) modes, n_min..n_max, along the path.
 - record: further dofs (named like the control) whose values the answer gives along
   the path (path.record) and at each stable state, e.g. the rim's rotation.

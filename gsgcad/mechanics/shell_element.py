@@ -79,7 +79,8 @@ class Mesh:
     t: np.ndarray  # element thickness (mm), shape (ne,)
     E: float  # Young's modulus (MPa)
     nu: float
-    yeoh: tuple[float, float, float] | None = None  # incompressible Yeoh membrane C10, C20, C30 (MPa)
+    # Yeoh membrane C10, C20, C30 (MPa), incompressible, or with a fourth entry, the bulk modulus K (MPa)
+    yeoh: tuple[float, ...] | None = None
     t_bend: np.ndarray | None = None  # bending thickness (mm) where it is not t, shape (ne,)
 
     @property
@@ -97,9 +98,9 @@ class Mesh:
 
     def material(self) -> np.ndarray:
         """Small-strain constitutive matrix per element, (ne, 8, 8), on the strain order of `strains`.
-        With a Yeoh law, its small-strain limit (incompressible plane stress, mu = 2 C10)."""
+        With a Yeoh law, its small-strain limit (mu = 2 C10; E = 3 mu, nu = 1/2 when incompressible)."""
         ne = self.t.size
-        E, nu = (6.0 * self.yeoh[0], 0.5) if self.yeoh else (self.E, self.nu)
+        E, nu = self.small_strain()
         iso = np.array([[1.0, nu, 0.0], [nu, 1.0, 0.0], [0.0, 0.0, 0.5 * (1.0 - nu)]])
         a = E * self.t / (1.0 - nu**2)
         tb = self.t if self.t_bend is None else self.t_bend
@@ -112,27 +113,46 @@ class Mesh:
         c[:, 7, 7] = g
         return c
 
+    def small_strain(self) -> tuple[float, float]:
+        """Young's modulus (MPa) and Poisson's ratio the bending and shear use: E and nu, or the Yeoh
+        law's at small strain, E = 9 K mu / (3 K + mu) and nu = (3 K - 2 mu) / (2 (3 K + mu))."""
+        if not self.yeoh:
+            return self.E, self.nu
+        mu = 2.0 * self.yeoh[0]
+        if len(self.yeoh) == 3:
+            return 3.0 * mu, 0.5
+        K = self.yeoh[3]
+        return 9.0 * K * mu / (3.0 * K + mu), (3.0 * K - 2.0 * mu) / (2.0 * (3.0 * K + mu))
+
+    @property
+    def law(self) -> np.ndarray:
+        """The membrane law as shell_kernels takes it: [C10, C20, C30, K], K = 0 if incompressible
+        (all zero for the linear membrane)."""
+        return np.array([*self.yeoh, 0.0][:4] if self.yeoh else [0.0] * 4, dtype=float)
+
     @cached_property
     def kernel_args(self) -> tuple:
         """The mesh as shell_kernels' element arguments: r0, z0, length, rmid, phi0, material(),
-        t and [C10, C20, C30] (zeros for the linear membrane)."""
-        yeoh = self.yeoh if self.yeoh else (0.0, 0.0, 0.0)
+        t and `law`."""
         return tuple(np.ascontiguousarray(a, dtype=float) for a in
-                     (self.r0, self.z0, self.length, self.rmid, self.phi0, self.material(), self.t, yeoh))
+                     (self.r0, self.z0, self.length, self.rmid, self.phi0, self.material(), self.t, self.law))
 
     def stress(self, e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Stress resultants (ne, 8) and their tangent (ne, 8, 8) at strains e (ne, 8).
 
-        Linear (Saint Venant-Kirchhoff) unless `yeoh` is set. Then the membrane is an
-        incompressible Yeoh sheet in plane stress: silicone domes that evert pass through hoop
-        strains of 10-25 %, where Saint Venant-Kirchhoff softens in compression and a rubber
-        stiffens. With C = I + 2E, det C = D and thickness stretch 1/sqrt(D),
-        I1 = tr C + 1/D and the energy per reference area is t0 W(I1 - 3); bending stays linear
-        at the small-strain modulus (bending strains are t/R, small)."""
+        Linear (Saint Venant-Kirchhoff) unless `yeoh` is set. Then the membrane is a Yeoh sheet
+        in plane stress: silicone domes that evert pass through hoop strains of 10-25 %, where
+        Saint Venant-Kirchhoff softens in compression and a rubber stiffens. Incompressible: with
+        C = I + 2E, det C = D and thickness stretch 1/sqrt(D), I1 = tr C + 1/D and the energy per
+        reference area is t0 W(I1 - 3). With a bulk modulus K, the nearly incompressible law of
+        the reference level (W(Ī1 - 3) + K (J - 1)^2 / 2), the thickness stretch free and found
+        where the energy is stationary (plane stress): at nu = 0.49 the sheet is 2-2.6 % softer
+        in biaxial stretch than the incompressible one. Bending stays linear at the small-strain
+        modulus (`small_strain`; bending strains are t/R, small)."""
         cmat = self.material()
         sig = np.matmul(cmat, e[:, :, None])[:, :, 0]
         if self.yeoh:
-            yeoh_stress(np.ascontiguousarray(e), self.t, *self.yeoh, sig, cmat)  # the membrane blocks, in place
+            yeoh_stress(np.ascontiguousarray(e), self.t, self.law, sig, cmat)  # the membrane blocks, in place
         return sig, cmat
 
 

@@ -47,9 +47,14 @@ _AY = np.array([[0, 2], [1, 2], [3, 4]] * 2)  # y entries of each nodal dof: u_r
 
 
 @njit(cache=True)
-def yeoh_membrane(e_s, e_th, gam, t0, c10, c20, c30, sig, tan):
-    """Incompressible Yeoh sheet in plane stress (see `shell_element.Mesh.stress`): membrane
-    resultants sig (3,) and their tangent tan (3, 3) on (eps_s, eps_th, gam_sth), written in place."""
+def yeoh_membrane(e_s, e_th, gam, t0, law, sig, tan):
+    """Yeoh sheet in plane stress (see `shell_element.Mesh.stress`): membrane resultants sig (3,) and
+    their tangent tan (3, 3) on (eps_s, eps_th, gam_sth), written in place. law: [C10, C20, C30, K]
+    (MPa); K = 0 for the incompressible sheet, else `_compressible_sheet`'s."""
+    if law[3] > 0.0:
+        _compressible_sheet(e_s, e_th, gam, t0, law, sig, tan)
+        return
+    c10, c20, c30 = law[0], law[1], law[2]
     c11 = 1.0 + 2.0 * e_s
     c22 = 1.0 + 2.0 * e_th
     d = c11 * c22 - gam * gam
@@ -74,12 +79,73 @@ def yeoh_membrane(e_s, e_th, gam, t0, c10, c20, c30, sig, tan):
 
 
 @njit(cache=True)
-def yeoh_stress(e, t, c10, c20, c30, sig, cmat):
+def _sheet_terms(e_s, e_th, gam, x, law, g, H):
+    """Energy density W = f(Ī1 − 3) + K (J − 1)² / 2 of the nearly incompressible Yeoh law (felupe's
+    SolidBodyNearlyIncompressible: isochoric Ī1 = J^(−2/3) tr C) at in-plane strains e and thickness
+    stretch squared x = C33: its gradient g (4,) and Hessian H (4, 4) in q = (e_s, e_th, gam, x),
+    written in place, through a = ln(D x) = ln J², D = det of the in-plane C, and T = tr C."""
+    c11 = 1.0 + 2.0 * e_s
+    c22 = 1.0 + 2.0 * e_th
+    d = c11 * c22 - gam * gam
+    T = c11 + c22 + x
+    dd = (2.0 * c22, 2.0 * c11, -2.0 * gam)
+    aq = (dd[0] / d, dd[1] / d, dd[2] / d, 1.0 / x)
+    tq = (2.0, 2.0, 0.0, 1.0)
+    ea = math.exp(-math.log(d * x) / 3.0)
+    J = math.sqrt(d * x)
+    I = ea * T - 3.0
+    c10, c20, c30, K = law[0], law[1], law[2], law[3]
+    f1 = c10 + 2.0 * c20 * I + 3.0 * c30 * I * I
+    f2 = 2.0 * c20 + 6.0 * c30 * I
+    for i in range(4):
+        Ii = ea * (tq[i] - T * aq[i] / 3.0)
+        Ji = 0.5 * J * aq[i]
+        g[i] = f1 * Ii + K * (J - 1.0) * Ji
+        for j in range(4):
+            aij = -aq[i] * aq[j]  # d2a/dq2: (d2D/de2 / D - dD dD^T / D^2) in e, -1/x^2 in x
+            if i == 3 and j == 3:
+                aij = -1.0 / (x * x)
+            elif i == 3 or j == 3:
+                aij = 0.0
+            elif (i == 0 and j == 1) or (i == 1 and j == 0):
+                aij += 4.0 / d
+            elif i == 2 and j == 2:
+                aij -= 2.0 / d
+            Ij = ea * (tq[j] - T * aq[j] / 3.0)
+            Jj = 0.5 * J * aq[j]
+            Iij = ea * (-(tq[i] * aq[j] + aq[i] * tq[j]) / 3.0 + T * aq[i] * aq[j] / 9.0 - T * aij / 3.0)
+            Jij = J * (0.5 * aij + 0.25 * aq[i] * aq[j])
+            H[i, j] = f2 * Ii * Ij + f1 * Iij + K * Ji * Jj + K * (J - 1.0) * Jij
+
+
+@njit(cache=True)
+def _compressible_sheet(e_s, e_th, gam, t0, law, sig, tan):
+    """Plane stress of the nearly incompressible Yeoh law (`_sheet_terms`): the thickness stretch is
+    where W is stationary in x = C33 (Newton from the incompressible 1/D), so the sheet's energy per
+    reference area is t0 W(e, x(e)): resultants t0 ∂W/∂e, tangent t0 (W_ee − W_ex W_xe / W_xx)."""
+    g = np.empty(4)
+    H = np.empty((4, 4))
+    x = 1.0 / ((1.0 + 2.0 * e_s) * (1.0 + 2.0 * e_th) - gam * gam)
+    for _ in range(50):
+        _sheet_terms(e_s, e_th, gam, x, law, g, H)
+        step = g[3] / H[3, 3]
+        x -= step
+        if abs(step) <= 1e-15 * x:
+            break
+    _sheet_terms(e_s, e_th, gam, x, law, g, H)
+    for i in range(3):
+        sig[i] = t0 * g[i]
+        for j in range(3):
+            tan[i, j] = t0 * (H[i, j] - H[i, 3] * H[3, j] / H[3, 3])
+
+
+@njit(cache=True)
+def yeoh_stress(e, t, law, sig, cmat):
     """`yeoh_membrane` per element: rows/blocks 0:3 of sig (ne, 8) and cmat (ne, 8, 8) overwritten."""
     s = np.empty(3)
     k = np.empty((3, 3))
     for el in range(e.shape[0]):
-        yeoh_membrane(e[el, 0], e[el, 1], e[el, 2], t[el], c10, c20, c30, s, k)
+        yeoh_membrane(e[el, 0], e[el, 1], e[el, 2], t[el], law, s, k)
         for i in range(3):
             sig[el, i] = s[i]
             for j in range(3):
@@ -97,7 +163,7 @@ def scratch():
 def element(el, r0, z0, L0, R0, phi0, cmat, t, yeoh, p, st, fe, ke, fp, kp, wk):
     """Element el at nodal state st [u_r1, u_z1, beta1, u_r2, u_z2, beta2]: internal force fe (6,),
     stiffness ke (6, 6), follower-pressure load fp (6,) and its derivative kp = dfp/dq (6, 6),
-    all totals over the circumference, written in place. yeoh: [C10, C20, C30], C10 = 0 for the
+    all totals over the circumference, written in place. yeoh: [C10, C20, C30, K], C10 = 0 for the
     linear membrane; p: pressure per element (MPa); wk: `scratch()`."""
     H, AC, HA, sm, km = wk
     L, R = L0[el], R0[el]
@@ -128,7 +194,7 @@ def element(el, r0, z0, L0, R0, phi0, cmat, t, yeoh, p, st, fe, ke, fp, kp, wk):
     g = cmat[el, 6, 6]
     n0, n1 = m00 * e0 + m01 * e1, m10 * e0 + m11 * e1
     if yeoh[0] > 0.0:
-        yeoh_membrane(e0, e1, 0.0, t[el], yeoh[0], yeoh[1], yeoh[2], sm, km)
+        yeoh_membrane(e0, e1, 0.0, t[el], yeoh, sm, km)
         n0, n1 = sm[0], sm[1]
         m00, m01, m10, m11 = km[0, 0], km[0, 1], km[1, 0], km[1, 1]
     q0, q1, q2 = b00 * e2 + b01 * e3, b10 * e2 + b11 * e3, g * e4

@@ -334,14 +334,16 @@ def _waves(case: dict) -> range | None:
     return range(lo, hi + 1)
 
 
-def _yeoh(case: dict) -> tuple[float, float, float] | None:
-    """Optional incompressible Yeoh membrane law [C10, C20, C30] (MPa), C10 > 0."""
+def _yeoh(case: dict) -> tuple[float, ...] | None:
+    """Optional Yeoh membrane law [C10, C20, C30] (MPa), C10 > 0: incompressible, or with a fourth
+    entry, the bulk modulus K > 0 (MPa), nearly incompressible."""
     if "yeoh" not in case:
         return None
     c = case["yeoh"]
-    if not isinstance(c, list) or len(c) != 3:
-        raise InputError(f"yeoh: expected [C10, C20, C30] in MPa, got {c!r}")
-    return _num(c[0], "yeoh[0]", positive=True), _num(c[1], "yeoh[1]"), _num(c[2], "yeoh[2]")
+    if not isinstance(c, list) or len(c) not in (3, 4):
+        raise InputError(f"yeoh: expected [C10, C20, C30] or [C10, C20, C30, K] in MPa, got {c!r}")
+    law = (_num(c[0], "yeoh[0]", positive=True), _num(c[1], "yeoh[1]"), _num(c[2], "yeoh[2]"))
+    return law + ((_num(c[3], "yeoh[3]", positive=True),) if len(c) == 4 else ())
 
 
 def build(case: dict) -> tuple[ShellModel, float]:
