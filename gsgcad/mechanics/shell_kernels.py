@@ -79,64 +79,80 @@ def yeoh_membrane(e_s, e_th, gam, t0, law, sig, tan):
 
 
 @njit(cache=True)
-def _sheet_terms(e_s, e_th, gam, x, law, g, H):
-    """Energy density W = f(Ī1 − 3) + K (J − 1)² / 2 of the nearly incompressible Yeoh law (felupe's
-    SolidBodyNearlyIncompressible: isochoric Ī1 = J^(−2/3) tr C) at in-plane strains e and thickness
-    stretch squared x = C33: its gradient g (4,) and Hessian H (4, 4) in q = (e_s, e_th, gam, x),
-    written in place, through a = ln(D x) = ln J², D = det of the in-plane C, and T = tr C."""
+def _thickness_stretch(c11, c22, d, law):
+    """(C33, (D C33)^(-1/3)) at u = C33^(1/3) where the energy of `_compressible_sheet` is stationary in C33 (plane stress):
+    Newton on W_u (u rather than C33, so Ī1 = T / (D^(1/3) u) costs no power) from the
+    incompressible D^(-1/3). Convergence is quadratic: a step below 1e-8 u leaves ~1e-16."""
+    c10, c20, c30, K = law[0], law[1], law[2], law[3]
+    d3 = d ** (-1.0 / 3.0)
+    sd = math.sqrt(d)
+    u = d3
+    for _ in range(30):
+        x = u * u * u
+        T = c11 + c22 + x
+        J = sd * u * math.sqrt(u)
+        ea = d3 / u
+        I = ea * T - 3.0
+        f1 = c10 + 2.0 * c20 * I + 3.0 * c30 * I * I
+        f2 = 2.0 * c20 + 6.0 * c30 * I
+        # Ī1 = D^(-1/3) (c11 + c22 + u^3) / u, J = sqrt(D) u^(3/2)
+        iu = ea * (3.0 * u * u - T / u)
+        iuu = 2.0 * ea * T / (u * u)
+        ju = 1.5 * J / u
+        juu = 0.75 * J / (u * u)
+        wu = f1 * iu + K * (J - 1.0) * ju
+        wuu = f2 * iu * iu + f1 * iuu + K * ju * ju + K * (J - 1.0) * juu
+        step = wu / wuu
+        u -= step
+        if abs(step) <= 1e-8 * u:
+            break
+    return u * u * u, d3 / u
+
+
+@njit(cache=True)
+def _compressible_sheet(e_s, e_th, gam, t0, law, sig, tan):
+    """Plane stress of the nearly incompressible Yeoh law (felupe's SolidBodyNearlyIncompressible):
+    W = f(Ī1 − 3) + K (J − 1)² / 2, Ī1 = J^(−2/3) tr C, with the thickness stretch squared x = C33
+    where W is stationary (`_thickness_stretch`), so the sheet's energy per reference area is
+    t0 W(e, x(e)): resultants t0 ∂W/∂e, tangent t0 (W_ee − W_ex W_xe / W_xx). The derivatives in
+    q = (e_s, e_th, gam, x) go through a = ln(D x) = ln J² (D the in-plane C's determinant) and
+    T = tr C."""
     c11 = 1.0 + 2.0 * e_s
     c22 = 1.0 + 2.0 * e_th
     d = c11 * c22 - gam * gam
+    x, ea = _thickness_stretch(c11, c22, d, law)
     T = c11 + c22 + x
-    dd = (2.0 * c22, 2.0 * c11, -2.0 * gam)
-    aq = (dd[0] / d, dd[1] / d, dd[2] / d, 1.0 / x)
+    aq = (2.0 * c22 / d, 2.0 * c11 / d, -2.0 * gam / d, 1.0 / x)
     tq = (2.0, 2.0, 0.0, 1.0)
-    ea = math.exp(-math.log(d * x) / 3.0)
     J = math.sqrt(d * x)
     I = ea * T - 3.0
     c10, c20, c30, K = law[0], law[1], law[2], law[3]
     f1 = c10 + 2.0 * c20 * I + 3.0 * c30 * I * I
     f2 = 2.0 * c20 + 6.0 * c30 * I
-    for i in range(4):
-        Ii = ea * (tq[i] - T * aq[i] / 3.0)
-        Ji = 0.5 * J * aq[i]
-        g[i] = f1 * Ii + K * (J - 1.0) * Ji
-        for j in range(4):
-            aij = -aq[i] * aq[j]  # d2a/dq2: (d2D/de2 / D - dD dD^T / D^2) in e, -1/x^2 in x
-            if i == 3 and j == 3:
-                aij = -1.0 / (x * x)
-            elif i == 3 or j == 3:
-                aij = 0.0
-            elif (i == 0 and j == 1) or (i == 1 and j == 0):
-                aij += 4.0 / d
-            elif i == 2 and j == 2:
-                aij -= 2.0 / d
-            Ij = ea * (tq[j] - T * aq[j] / 3.0)
-            Jj = 0.5 * J * aq[j]
-            Iij = ea * (-(tq[i] * aq[j] + aq[i] * tq[j]) / 3.0 + T * aq[i] * aq[j] / 9.0 - T * aij / 3.0)
-            Jij = J * (0.5 * aij + 0.25 * aq[i] * aq[j])
-            H[i, j] = f2 * Ii * Ij + f1 * Iij + K * Ji * Jj + K * (J - 1.0) * Jij
+    Iq = (ea * (tq[0] - T * aq[0] / 3.0), ea * (tq[1] - T * aq[1] / 3.0),
+          ea * (tq[2] - T * aq[2] / 3.0), ea * (tq[3] - T * aq[3] / 3.0))
+    Jq = (0.5 * J * aq[0], 0.5 * J * aq[1], 0.5 * J * aq[2], 0.5 * J * aq[3])
 
+    def hess(i, j):
+        aij = -aq[i] * aq[j]  # d2a/dq2: d2D/de2 / D - dD dD^T / D^2 in e, 0 across, -1/x^2 in x
+        if i == 3 and j == 3:
+            aij = -1.0 / (x * x)
+        elif i == 3 or j == 3:
+            aij = 0.0
+        elif (i == 0 and j == 1) or (i == 1 and j == 0):
+            aij += 4.0 / d
+        elif i == 2 and j == 2:
+            aij -= 2.0 / d
+        Iij = ea * (-(tq[i] * aq[j] + aq[i] * tq[j]) / 3.0 + T * aq[i] * aq[j] / 9.0 - T * aij / 3.0)
+        Jij = J * (0.5 * aij + 0.25 * aq[i] * aq[j])
+        return f2 * Iq[i] * Iq[j] + f1 * Iij + K * Jq[i] * Jq[j] + K * (J - 1.0) * Jij
 
-@njit(cache=True)
-def _compressible_sheet(e_s, e_th, gam, t0, law, sig, tan):
-    """Plane stress of the nearly incompressible Yeoh law (`_sheet_terms`): the thickness stretch is
-    where W is stationary in x = C33 (Newton from the incompressible 1/D), so the sheet's energy per
-    reference area is t0 W(e, x(e)): resultants t0 ∂W/∂e, tangent t0 (W_ee − W_ex W_xe / W_xx)."""
-    g = np.empty(4)
-    H = np.empty((4, 4))
-    x = 1.0 / ((1.0 + 2.0 * e_s) * (1.0 + 2.0 * e_th) - gam * gam)
-    for _ in range(50):
-        _sheet_terms(e_s, e_th, gam, x, law, g, H)
-        step = g[3] / H[3, 3]
-        x -= step
-        if abs(step) <= 1e-15 * x:
-            break
-    _sheet_terms(e_s, e_th, gam, x, law, g, H)
+    hxx = hess(3, 3)
+    hx = (hess(0, 3), hess(1, 3), hess(2, 3))
     for i in range(3):
-        sig[i] = t0 * g[i]
-        for j in range(3):
-            tan[i, j] = t0 * (H[i, j] - H[i, 3] * H[3, j] / H[3, 3])
+        sig[i] = t0 * (f1 * Iq[i] + K * (J - 1.0) * Jq[i])
+        for j in range(i, 3):
+            tan[i, j] = tan[j, i] = t0 * (hess(i, j) - hx[i] * hx[j] / hxx)
 
 
 @njit(cache=True)
