@@ -28,8 +28,7 @@ The follower pressure is `shell_element.pressure_terms` at n = 0, integrated in 
 Band storage and the L·D·Lᵀ are those of the frame engine (`kernels`: ``ab[i − j, j] = K[i, j]``).
 ``cache=True`` as there; numba's on-disk cache is keyed on this file alone, and `correct_band`'s
 machine code includes the `kernels` it calls (newton_start, factor_solve, ldl_band, arc_update, ...):
-after changing those, touch this file
-(test_shell_kernels' comparison with the Python corrector, which calls them afresh, shows a stale one).
+`jit_cache.drop_stale` deletes this file's cache when kernels.py changed since it was made.
 """
 
 from __future__ import annotations
@@ -39,8 +38,12 @@ import math
 import numpy as np
 from numba import njit
 
+from gsgcad.mechanics import kernels
+from gsgcad.mechanics.jit_cache import drop_stale
 from gsgcad.mechanics.kernels import (CONVERGED, CONVERGED_UNTRUSTED, FAILED, UNTRUSTED, arc_update, converged,
                                      factor_solve, newton_start)
+
+drop_stale(__file__, [kernels.__file__])
 
 _TWO_PI = 2.0 * math.pi
 _AY = np.array([[0, 2], [1, 2], [3, 4]] * 2)  # y entries of each nodal dof: u_r (a1, rho), u_z (a2), beta (psi, kap)
