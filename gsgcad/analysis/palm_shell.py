@@ -20,12 +20,11 @@ from gsgcad.spec import GripperSpec
 # the dome's chamber-side skin meets the wall in a re-entrant corner whose compliance no shell has.
 # The trough, the bistability, is steep in it (about 3 % of the opening force per 0.1); the
 # opening force moves < 0.2 %. 0.70 was fitted against the reference at 4 quad9 elements through
-# the wall. Against the reference at 8 (docs/bench/reference), the shell at 64 elements: +2.0, +1.2,
-# -0.6 % of the opening force on gsg_paper, near_border, thick_deep (the references' own trough
-# estimates 1.1, 0.7, 4 %), held out berry_small +1.4 %, large_50 (reference at 4) +0.9 %. The
-# smallest worst error on the three would be 0.68 (+1.4, +0.6, -1.5 %; berry_small +0.8 %), not
-# applied: with it berry_small's grasp program ends "optimal_inaccurate" in Clarabel (grasp_socp),
-# and `gsgcad analyze` fails there.
+# the wall and still gives the smallest worst trough error on the fitted geometries against the
+# references at 8 with the nearly incompressible sheet (shell 64 el., F_min - F_min,ref over
+# F_open: +1.6, +0.3, +1.5, -1.3 % on gsg_paper, near_border, thin_dome, thick_deep; held out
+# berry_small +0.9, large_50 +1.5 %); 0.66-0.68 would bring the first three within 1 % but take
+# thick_deep to -2.2 to -3.0 % and the thin dome's finger opening from 6.9 to 8.8-11 % off.
 JUNCTION_BENDING = 0.7
 
 
