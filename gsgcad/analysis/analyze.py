@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 
+from gsgcad.analysis.asymmetry import asymmetric_onset
 from gsgcad.analysis.grasp import GraspResult, grasp_scene
 from gsgcad.analysis.palm import LevelRun, analyze_palm
 from gsgcad.analysis.palm_drive import finger_drive
@@ -30,6 +31,10 @@ def analyze(spec: GripperSpec, level: str | None = None, tolerance: float | None
     out = {"name": spec.name}
     out.update({k: run.metrics.get(k) for k in METRIC_KEYS})
     out["model"] = model
+    # the shell's own resolution where it answered, else the shell at the arch's (its cos(n theta)
+    # check is the shell's: the arch has no hoop direction)
+    out["asymmetric_onset"] = asymmetric_onset(spec, run.resolution if run.level == "shell" else 32,
+                                               pressure="opening_pressure_kPa" in run.metrics)
     grasps = grasp_objects(spec, run)
     if grasps is None:
         why = ("the palm does not stay open (not bistable): nothing to grasp from" if not run.metrics["bistable"]

@@ -113,7 +113,31 @@ def _illinois(f, fa: float, fb: float, xtol: float, max_iter: int = 60):
     return b, False
 
 
-def first_bifurcation(model: ShellModel, problem, path, waves: range, tol: float) -> dict:
+def _unstable(model: ShellModel, path, i: int, live: list[int]) -> list[int]:
+    return [n for n in live if not stable(model, model.full(path.states[i]), path.lam[i], n)]
+
+
+def _first_max(lam: np.ndarray) -> int:
+    """Index of the sample just past the path's first load maximum (its last sample if none)."""
+    down = np.flatnonzero(np.diff(lam) < 0)
+    return int(down[0]) + 1 if down.size else lam.size - 1
+
+
+def _bisected(model: ShellModel, path, live: list[int], last: int) -> list[int]:
+    """The step (as [i]) in which stability against `live` is first lost, by bisection on the
+    samples 0..last; [] when the state at `last` is stable against all of them. Assumes one loss
+    of stability before `last` (what a rising branch shows: the state only loses stiffness)."""
+    if not _unstable(model, path, last, live):
+        return []
+    lo, hi = 0, last
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        lo, hi = (lo, mid) if _unstable(model, path, mid, live) else (mid, hi)
+    return [hi]
+
+
+def first_bifurcation(model: ShellModel, problem, path, waves: range, tol: float,
+                      until_first_max: bool = False) -> dict:
     """The first non-axisymmetric bifurcation along a traced path (continuation.Path).
 
     Every wave number is tested (banded Cholesky) at each path sample until one
@@ -121,12 +145,16 @@ def first_bifurcation(model: ShellModel, problem, path, waves: range, tol: float
     eigenvalue, at equilibria re-solved (continuation's corrector) on hyperplanes
     across the chord between the two samples.  The earliest crossing wins.  A
     wave number already unstable at the start (a mechanism) is not followed.
+    `until_first_max`: only up to the sample past the first load maximum, the step
+    found by bisection (about log2 of the samples tested instead of all of them):
+    the onset of an asymmetric opening.
     """
     none = {"n": None, "load_factor": None, "displacement": None, "refined": None,
             "checked_n": [waves.start, waves.stop - 1]}
     live = [n for n in waves if stable(model, model.full(path.states[0]), path.lam[0], n)]
-    for i in range(1, path.lam.size):
-        crossed = [n for n in live if not stable(model, model.full(path.states[i]), path.lam[i], n)]
+    steps = _bisected(model, path, live, _first_max(path.lam)) if until_first_max else range(1, path.lam.size)
+    for i in steps:
+        crossed = _unstable(model, path, i, live)
         if not crossed:
             continue
         ends = [(model.full(path.states[j]), path.lam[j]) for j in (i - 1, i)]

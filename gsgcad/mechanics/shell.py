@@ -13,7 +13,7 @@ The shell case (a dict, e.g. parsed JSON; units mm, N, MPa, rad):
                "rings": [{"node": i, "fr": 0.0, "fz": -0.1}],     # N per mm of circumference
                "pressure": -0.001},     # MPa, one value or one per segment
      "control": {"dof": "apex_z", "max_abs": 2.0},
-     "harmonics": {"n_max": 8, "n_min": 2},                       # optional
+     "harmonics": {"n_max": 8, "n_min": 2, "until": "end"},      # optional
      "record": ["end_rot", {"node": 3, "dof": "r"}],              # optional
      "solver": {"max_steps": 500},      # optional: continuation.trace options, as a frame's
      "subdivide": 4}                    # optional: elements per polyline segment (default 1)
@@ -36,7 +36,9 @@ The shell case (a dict, e.g. parsed JSON; units mm, N, MPa, rad):
 - yeoh: the membrane is a Yeoh sheet in plane stress instead of a linear one: incompressible,
   or nearly so with bulk modulus K (the volumetric energy K (J - 1)^2 / 2, felupe's); E and nu
   are then not used, bending is linear at the law's small-strain modulus.
-- harmonics: check stability against cos(n theta) modes, n_min..n_max, along the path.
+- harmonics: check stability against cos(n theta) modes, n_min..n_max, along the path;
+  "until": "first_max" only up to the first load maximum (the onset of an asymmetric
+  opening, found by bisection over the samples: much cheaper).
 - record: further dofs (named like the control) whose values the answer gives along
   the path (path.record) and at each stable state, e.g. the rim's rotation.
 - Point indices (rings, control node) count the polyline's own points, before
@@ -109,7 +111,8 @@ def analyze_shell(case: dict) -> dict:
         res = trace(problem, max_abs=max_abs, **model.solver)
     except ValueError as err:  # a mechanism at the start, or a load that does nothing
         raise InputError(f"case: {err}") from None
-    harmonics = None if waves is None else first_bifurcation(model, problem, res.followed, waves, res.tol)
+    harmonics = None if waves is None else first_bifurcation(model, problem, res.followed, waves, res.tol,
+                                                             model.waves_until_first_max)
     answer = answer_json(res, int(model.mesh.t.size), int(model.free.size), time.perf_counter() - t0,
                          model.record)
     answer["model"]["level"] = "shell"

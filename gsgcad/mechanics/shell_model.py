@@ -59,6 +59,7 @@ class ShellModel:
     waves: range | None = None  # wave numbers of the harmonic check, if asked
     record: dict = field(default_factory=dict)  # label -> free dof reported along the path
     solver: dict = field(default_factory=dict)  # continuation.trace options
+    waves_until_first_max: bool = False  # the harmonic check stops at the first load maximum
 
     @property
     def nn(self) -> int:
@@ -319,19 +320,23 @@ def _record(case: dict, *where) -> dict[str, int]:
     return dict(reversed(_named_dof(d, f"record[{i}]", *where)) for i, d in enumerate(spec))
 
 
-def _waves(case: dict) -> range | None:
+def _waves(case: dict) -> tuple[range | None, bool]:
+    """The harmonic check's wave numbers (None: no check) and whether it stops at the first load maximum."""
     spec = case.get("harmonics")
     if spec is None:
-        return None
-    if not isinstance(spec, dict) or set(spec) - {"n_max", "n_min"} or "n_max" not in spec:
-        raise InputError("harmonics: expected {'n_max': N} with optional 'n_min' (>= 2)")
+        return None, False
+    if not isinstance(spec, dict) or set(spec) - {"n_max", "n_min", "until"} or "n_max" not in spec:
+        raise InputError("harmonics: expected {'n_max': N} with optional 'n_min' (>= 2) and 'until'")
     lo, hi = spec.get("n_min", 2), spec["n_max"]
     for name, v in (("n_min", lo), ("n_max", hi)):
         if isinstance(v, bool) or not isinstance(v, int) or v < 2:
             raise InputError(f"harmonics.{name}: expected an integer >= 2, got {v!r}")
     if hi < lo:
         raise InputError(f"harmonics.n_max: must be >= n_min ({lo}), got {hi}")
-    return range(lo, hi + 1)
+    until = spec.get("until", "end")
+    if until not in ("end", "first_max"):
+        raise InputError(f"harmonics.until: expected 'end' or 'first_max', got {until!r}")
+    return range(lo, hi + 1), until == "first_max"
 
 
 def _yeoh(case: dict) -> tuple[float, ...] | None:
@@ -385,6 +390,7 @@ def build(case: dict) -> tuple[ShellModel, float]:
     where = (ends[0], nseg, k, nn, free)
     ctl, max_abs = _control(case, *where)
     mesh = Mesh(r, z, te, E, nu, _yeoh(case), None if tb is t else tbe)
+    waves, until_max = _waves(case)
     model = ShellModel(mesh, ends, springs, free, dead_full.ravel(), np.repeat(pres, k), ctl,
-                       _waves(case), _record(case, *where), solver_options(case))
+                       waves, _record(case, *where), solver_options(case), until_max)
     return model, max_abs

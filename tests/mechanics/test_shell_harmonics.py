@@ -17,8 +17,8 @@ from .shell_caps import pressure_cap
 HUANG = {6: (0.775, 2), 7: (0.76, 3), 8: (0.766, 4), 10: (0.776, 5), 12: (0.78, 7), 16: (0.79, 11)}
 
 
-def _bifurcation(lam: int, elements: int, n_max: int) -> dict:
-    case = pressure_cap(lam, nu=1 / 3, elements=elements, travel=0.1, harmonics={"n_max": n_max})
+def _bifurcation(lam: int, elements: int, n_max: int, until: str = "end") -> dict:
+    case = pressure_cap(lam, nu=1 / 3, elements=elements, travel=0.1, harmonics={"n_max": n_max, "until": until})
     answer = analyze_shell(case)
     assert answer["status"] == "ok"
     found = answer["harmonics"]
@@ -28,10 +28,12 @@ def _bifurcation(lam: int, elements: int, n_max: int) -> dict:
     return found
 
 
+@pytest.mark.parametrize("until", ["end", "first_max"])
 @pytest.mark.parametrize("lam", [6, 7, 8, 10])
-def test_bifurcation_load_and_wave_number_match_huang(lam):
+def test_bifurcation_load_and_wave_number_match_huang(lam, until):
+    # "first_max" finds the step by bisection over the samples up to the snap, "end" scans them all
     p, n = HUANG[lam]
-    found = _bifurcation(lam, 60, n + 2)
+    found = _bifurcation(lam, 60, n + 2, until)
     assert found["n"] == n
     assert found["load_factor"] / p - 1 == pytest.approx(0.0, abs=0.005)
 

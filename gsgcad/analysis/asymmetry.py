@@ -1,0 +1,46 @@
+"""Where the palm stops opening axisymmetrically (DESIGN.md §4): the shell level's cos(nθ) check
+along the palm-centre and the pressure path, up to each path's first maximum.
+
+A palm whose axisymmetric state loses stability against n waves before the path's maximum
+bifurcates there: a real (imperfect) palm starts to open unevenly at that force or pressure, at
+or below the axisymmetric opening value the metrics give. The reference level, axisymmetric too,
+cannot see this, so it is not in any estimated error. On the bench geometries (shell, 32
+elements): every palm bifurcates on its pressure path, at 0.82-1.00 of its axisymmetric opening
+pressure (n = 2, 3 or 6); on the palm-centre path only the thin dome does (n = 3 at 0.68 of its
+opening force). Loads in N (palm-centre path) and kPa (pressure path)."""
+
+from __future__ import annotations
+
+import time
+
+from gsgcad.analysis.palm_shell import shell_case
+from gsgcad.errors import AnalysisError
+from gsgcad.mechanics import analyze_shell
+from gsgcad.spec import GripperSpec
+
+WAVES = range(2, 9)  # the bench's palms bifurcate into n = 2, 3 or 6 waves
+PATHS = {"point": "opening_force_N", "pressure": "opening_pressure_kPa"}
+
+
+def asymmetric_onset(spec: GripperSpec, resolution: int, pressure: bool = True) -> dict:
+    """For each path: the first wave number n the palm bifurcates into before the path's maximum,
+    the load there and its fraction of the axisymmetric maximum (None where it opens
+    axisymmetrically), with the model that found it."""
+    t0 = time.perf_counter()
+    out = {}
+    for load in PATHS if pressure else ("point",):
+        case = shell_case(spec, resolution, load)
+        case["harmonics"] = {"n_min": WAVES.start, "n_max": WAVES.stop - 1, "until": "first_max"}
+        answer = analyze_shell(case)
+        if answer["status"] != "ok":
+            raise AnalysisError(f"shell level, {resolution} elements, {load} path with the cos(n theta) check: "
+                                f"{answer.get('message') or answer['status']}")
+        found = answer["harmonics"]
+        top = next((p["load_factor"] for p in answer["limit_points"] if p["kind"] == "max"), None)
+        n = found["n"]
+        out[load] = {"n": n, "load": None if n is None else found["load_factor"],
+                     "fraction_of_opening": None if n is None or top is None else found["load_factor"] / top,
+                     "refined": found["refined"]}
+    out["model"] = {"level": "shell", "resolution": resolution, "checked_n": [WAVES.start, WAVES.stop - 1],
+                    "wall_time_s": time.perf_counter() - t0}
+    return out
