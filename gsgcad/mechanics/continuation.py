@@ -70,6 +70,11 @@ class Problem:
     refiner(arc, base, t, a, b, s0, project) -> (h, Point, index, refined, split) | NotImplemented:
         an optional compiled equivalent of ``critical._refine_secant``'s loop (it adds its
         factorisations to ``arc.factorizations``); NotImplemented hands it back to Python.
+    stepper(arc, cursor, merge, rules) -> ("step", Point, Tangent) | ("merged", j) | ("failed", converged):
+        an optional compiled equivalent of ``_Tracer._attempts`` (rules: its thresholds, see
+        there); it halves cursor.h and updates cursor.asym as the Python loop does, adds its
+        factorisations to ``arc.factorizations``, and NotImplemented hands the attempt it
+        stopped at back to the Python loop.
     """
 
     n: int
@@ -85,6 +90,7 @@ class Problem:
     corrector: Callable | None = None
     refine: str = "det"
     refiner: Callable | None = None
+    stepper: Callable | None = None
 
 
 @dataclass(frozen=True)
@@ -315,7 +321,7 @@ def _ahead(arc: Arc, x: Point, cur: _Cursor) -> bool:
     return arc.dot(off, off) <= (0.3 * along) ** 2
 
 
-def _overshoots(cur: _Cursor, q: Point, o: dict) -> bool:
+def _overshoots(cur: _Cursor, q: Point, r: dict) -> bool:
     """The step may have left the path for another branch: retry it shorter.
 
     Past a sharp turn of the path (an imperfect bifurcation: a stiff prebuckling path that
@@ -327,11 +333,11 @@ def _overshoots(cur: _Cursor, q: Point, o: dict) -> bool:
     hyperplanes would mix branches). A multiple eigenvalue of a symmetric structure
     cannot be split by shorter steps; below `_MULTIPLE` of the first step it is accepted.
     """
-    if cur.h <= 4 * o["min_step"]:
+    if cur.h <= 4 * r["min_step"]:
         return False
-    if q.first > _REJECT * o["predictor_error"]:
+    if q.first > r["big_first"]:
         return True
-    return abs(q.neg - cur.p.neg) > 1 and cur.h > _MULTIPLE * o["step"]
+    return abs(q.neg - cur.p.neg) > 1 and cur.h > r["multiple_h"]
 
 
 class _Tracer:
@@ -340,6 +346,10 @@ class _Tracer:
         self.arc = Arc(problem, o["tol"], o["max_iter"])
         self.steps = 0
         self.switches = 0
+        # the step refusals' thresholds (the compiled stepper gets them too)
+        self.rules = dict(cos_max=float(np.cos(o["max_angle"])), cos_slack=_COS_SLACK, min_step=o["min_step"],
+                          big_first=_REJECT * o["predictor_error"], multiple_h=_MULTIPLE * o["step"],
+                          asymmetric=_ASYMMETRIC)
 
     def leave(self, p: Point, modes: np.ndarray, arrival: Tangent, h: float) -> tuple[Point, Tangent, Tangent, float] | None:
         """Leave bifurcation p onto its other branch, the way a real structure goes.
@@ -439,28 +449,21 @@ class _Tracer:
         Returns (status, message, index of the merge point met or None).
         """
         arc, pb, o = self.arc, self.problem, self.o
-        cos_max = np.cos(o["max_angle"])
         steps = 0
         while True:
             if abs(cur.p.u[pb.control]) >= self.max_abs:
                 return "ok", "", None
             if steps >= o["max_steps"]:
                 return "max_steps", f"stopped after {steps} steps at {_where(pb, cur.p)}", None
-            for j, x in merge:
-                if _ahead(arc, x, cur):
-                    return "merged", "", j
-            q = arc.correct(cur.p, cur.t, cur.h)
-            tq = _next_tangent(arc, cur.p, q) if q is not None else None
-            if q is None or (arc.dot(cur.t, tq) < cos_max and cur.h > 4 * o["min_step"]) or _jumps_mirror(pb, arc, cur, q) \
-                    or _overshoots(cur, q, o):
-                for j, x in merge:  # Newton fails next to a crossing branch: is it the target?
-                    if q is None and _segment_distance(arc, x, cur.p, cur.p) <= 2.0 * cur.h:
-                        return "merged", "", j
-                cur.h *= 0.5
-                if cur.h < o["min_step"]:
-                    why = "the corrector did not converge" if q is None else "the path turns too sharply"
-                    return "failed", f"{why} at the smallest step, at {_where(pb, cur.p)}", None
-                continue
+            got = pb.stepper(arc, cur, merge, self.rules) if pb.stepper is not None else NotImplemented
+            if got is NotImplemented:
+                got = self._attempts(cur, merge)
+            if got[0] == "merged":
+                return "merged", "", got[1]
+            if got[0] == "failed":
+                why = "the path turns too sharply" if got[1] else "the corrector did not converge"
+                return "failed", f"{why} at the smallest step, at {_where(pb, cur.p)}", None
+            _, q, tq = got
             steps += 1
             self.steps += 1
             try:
@@ -478,6 +481,28 @@ class _Tracer:
             grow = min(max(math.sqrt(o["predictor_error"] / max(q.first, 1e-300)), 0.5), 2.0)
             grow = min(grow, 1.0) if q.iterations > o["target_iter"] else grow
             cur = _Cursor(q, tq, min(cur.h * grow, o["max_step"]), cur.s + cur.h, cur.branch, cur.asym)
+
+    def _attempts(self, cur: _Cursor, merge) -> tuple:
+        """Steps from cur, halved until one is accepted: ("step", q, its tangent), ("merged", j)
+        if the step reaches merge target j, or ("failed", converged) below the smallest step
+        (converged: the last attempt's corrector did converge, the step was refused)."""
+        arc, pb, r = self.arc, self.problem, self.rules
+        while True:
+            for j, x in merge:
+                if _ahead(arc, x, cur):
+                    return "merged", j
+            q = arc.correct(cur.p, cur.t, cur.h)
+            tq = _next_tangent(arc, cur.p, q) if q is not None else None
+            if q is None or (arc.dot(cur.t, tq) < r["cos_max"] and cur.h > 4 * r["min_step"]) \
+                    or _jumps_mirror(pb, arc, cur, q) or _overshoots(cur, q, r):
+                for j, x in merge:  # Newton fails next to a crossing branch: is it the target?
+                    if q is None and _segment_distance(arc, x, cur.p, cur.p) <= 2.0 * cur.h:
+                        return "merged", j
+                cur.h *= 0.5
+                if cur.h < r["min_step"]:
+                    return "failed", q is not None
+                continue
+            return "step", q, tq
 
     def follow(self, primary: _Trail, pstatus: tuple[str, str], step: float) -> tuple[_Trail, str, str]:
         """The real structure's path: the primary path, left at each bifurcation onto the

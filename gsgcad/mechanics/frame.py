@@ -16,13 +16,14 @@ import numpy as np
 import scipy.sparse as sp
 
 from gsgcad.errors import InputError
-from gsgcad.mechanics.arclength import _FLOOR, Point
+from gsgcad.mechanics.arclength import _FLOOR, Point, Tangent
 from gsgcad.mechanics.case import FrameCase, parse_case
 from gsgcad.mechanics.continuation import Problem, TraceResult, trace
 from gsgcad.mechanics.corotational import beam, pressure
 from gsgcad.mechanics.critical import _BRACKET_ITER, _MAX_REFINE, _SECANT_REL, SymmetricPart
-from gsgcad.mechanics.kernels import (CONVERGED, CONVERGED_UNTRUSTED, FALLBACK, SPLIT, UNTRUSTED, assemble_band,
-                                      assemble_follower, correct_band, ldl_band, refine_band)
+from gsgcad.mechanics.kernels import (CONVERGED, CONVERGED_UNTRUSTED, FAILED, FALLBACK, MERGED, SPLIT, STEP,
+                                      STEP_FALLBACK, UNTRUSTED, assemble_band, assemble_follower, correct_band,
+                                      ldl_band, refine_band, step_band)
 from gsgcad.mechanics.linalg import _GROWTH, Band, Factor, SymBand, _band_lu, _general_band, band_layout, ldl_factor
 from gsgcad.mechanics.symmetry import mirror_map
 
@@ -140,6 +141,7 @@ class FrameModel:
             self._band_args = (self._d0_c, self.L0, self.EA, self.EI, self._edofs_c, self.sym_kl,
                                self._spring_dof_c, self._spring_k_c, _FOLDED, self.f_dead, _GROWTH)
         self._no_perm, self._no_sgn = np.zeros(0, dtype=np.int64), np.zeros(0)
+        self._no_targets = np.zeros((0, self.n)), np.zeros(0)
         self._mirror = mirror_map(case, self.dof)
         if self._mirror is not None:  # the mirror as arrays: mirror(v)[i] = sgn[i]·v[perm[i]]
             img = self._mirror(np.arange(1.0, self.n + 1.0))
@@ -288,6 +290,31 @@ class FrameModel:
             return NotImplemented
         return h, self._point(out, project is None), (na, nb), refined, code == SPLIT
 
+    def _step_compiled(self, arc, cur, merge, rules):
+        """continuation._Tracer._attempts in one compiled call (kernels.step_band)."""
+        mirror_test = cur.branch != 0 and self._mirror is not None
+        perm, sgn = self._mirror_arrays if mirror_test else (self._no_perm, self._no_sgn)
+        if merge:
+            target_u = np.array([x.u for _, x in merge])
+            target_lam = np.array([x.lam for _, x in merge], dtype=float)
+        else:
+            target_u, target_lam = self._no_targets
+        p, t = cur.p, cur.t
+        code, j, h, asym, facts, out, tu, tlam = step_band(
+            *self._band_args, p.u, float(p.lam), p.neg, t.u, float(t.lam), float(cur.h), float(cur.asym),
+            arc.w2, float(arc.c2), arc.tw, float(arc.tol), int(arc.max_iter), _FLOOR, self._no_perm, self._no_sgn,
+            rules["cos_max"], rules["cos_slack"], float(rules["min_step"]), float(rules["big_first"]),
+            float(rules["multiple_h"]), mirror_test, rules["asymmetric"], perm, sgn, target_u, target_lam)
+        cur.h, cur.asym = h, asym
+        arc.factorizations += facts
+        if code == STEP:
+            return "step", self._point(out, True), Tangent(tu, float(tlam))
+        if code == MERGED:
+            return "merged", merge[j][0]
+        if code == STEP_FALLBACK:
+            return NotImplemented  # an untrusted factor: the Python loop redoes this attempt
+        return "failed", out[0] != FAILED
+
     def _point(self, out, unprojected: bool) -> Point:
         """The converged Point of a compiled corrector result (None if it failed); with the
         corrector's own K⁻¹f (``Point.v``) if its solves were not projected and its factor is
@@ -359,6 +386,7 @@ class FrameModel:
             tol_scale=tol_scale,
             corrector=self._correct_compiled if self.sym_kl is not None else None,
             refiner=self._refine_compiled if self.sym_kl is not None else None,
+            stepper=self._step_compiled if self.sym_kl is not None else None,
             refine="secant",
         )
 

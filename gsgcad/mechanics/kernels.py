@@ -439,6 +439,98 @@ def correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead
     return bad, u, lam, ab, -1, -np.inf, 0.0, max_iter, first, K, rhs
 
 
+STEP, MERGED, STEP_FAILED, STEP_FALLBACK = 0, 1, 2, 3
+
+
+@njit(**_JIT)
+def _ahead(w2, c2, xu, xlam, pu, plam, tu, tlam, h):
+    """``continuation._ahead``: target (xu, xlam) lies on the way of the step (pu, plam) + h·t."""
+    du = w2 * (xu - pu)
+    along = np.dot(du, tu) + c2 * (xlam - plam) * tlam
+    if not 0.0 < along <= h:
+        return False
+    ou = xu - pu - along * tu
+    ol = xlam - plam - along * tlam
+    return _arc_dot(w2, c2, ou, ol, ou, ol) <= (0.3 * along) ** 2
+
+
+@njit(**_JIT)
+def _asymmetry(tw, u, perm, sgn):
+    """tw·(u − mirror(u)), mirror(u)[i] = sgn[i]·u[perm[i]]."""
+    a = np.empty(u.shape[0])
+    for i in range(u.shape[0]):
+        a[i] = tw[i] * (u[i] - sgn[i] * u[perm[i]])
+    return a
+
+
+@njit(**_JIT)
+def step_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead, growth,
+              pu, plam, pneg, tu, tlam, h, asym, w2, c2, tw, tol, max_iter, floor, no_perm, no_sgn,
+              cos_max, cos_slack, min_step, big_first, multiple_h, mirror_test, asymmetric, perm, sgn, target_u,
+              target_lam):
+    """One accepted step of ``continuation._Tracer.run`` for a frame with dead loads only, in one
+    call: from the point (pu, plam, pneg negative pivots) along the tangent (tu, tlam) with step
+    h, the merge-target test (``_ahead``), the corrector (``correct_band``), the next tangent
+    (``next_tangent``) and the refusals (the tangent's turn beyond acos(cos_max), a jump onto a
+    mirror branch if mirror_test (``_jumps_mirror``: perm and sgn the mirror, asymmetric its
+    threshold of a symmetric state, asym the largest asymmetry met on the branch), an overshoot:
+    a first correction above big_first or more than one pivot changing sign while h >
+    multiple_h), halving h until a step is accepted. The same operations, in the same order,
+    as the Python loop, which stays the reference (see there). target_u (k, n), target_lam (k,):
+    the merge targets. Returns (code, target index, h, asym, factorisations, correct_band's
+    result, tangent u, tangent λ): code STEP (accepted), MERGED (a target reached), STEP_FAILED
+    (h below min_step; the corrector's status says why) or STEP_FALLBACK (an untrusted factor:
+    the Python loop redoes this attempt, whose factorisations are not counted). A target met
+    before any attempt returns a corrector result of no iteration (status FAILED, the guess)."""
+    n = pu.shape[0]
+    facts = 0
+    while True:
+        for j in range(target_lam.shape[0]):
+            if _ahead(w2, c2, target_u[j], target_lam[j], pu, plam, tu, tlam, h):
+                out = correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead, growth,
+                                   pu, plam, tu, tlam, h, pu, plam, w2, c2, tw, tol, 0, floor, no_perm, no_sgn)
+                return MERGED, j, h, asym, facts, out, tu, tlam
+        out = correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead, growth,
+                           pu, plam, tu, tlam, h, pu + h * tu, plam + h * tlam, w2, c2, tw, tol, max_iter, floor,
+                           no_perm, no_sgn)
+        status = out[0]
+        if status == UNTRUSTED or status == CONVERGED_UNTRUSTED:
+            return STEP_FALLBACK, -1, h, asym, facts, out, tu, tlam
+        facts += out[7]
+        ok = status == CONVERGED
+        qu, qlam = out[1], out[2]
+        su, sl = tu, tlam
+        if ok:
+            v = np.empty(n)
+            for i in range(n):
+                v[i] = out[10][i, 1]
+            su, sl = next_tangent(w2, c2, pu, plam, qu, qlam, v, cos_slack)
+            refuse = _arc_dot(w2, c2, tu, tlam, su, sl) < cos_max and h > 4 * min_step
+            if not refuse and mirror_test and h > 4 * tol:  # continuation._jumps_mirror
+                a_p = _asymmetry(tw, pu, perm, sgn)
+                a_q = _asymmetry(tw, qu, perm, sgn)
+                n_p = math.sqrt(np.dot(a_p, a_p))
+                n_q = math.sqrt(np.dot(a_q, a_q))
+                asym = max(asym, n_p)
+                wu = tw * pu
+                if not n_p <= asymmetric * math.sqrt(np.dot(wu, wu)):
+                    flipped = np.dot(a_p, a_q) < 0 and n_q > 0.5 * n_p and n_p > 1e-2 * asym
+                    refuse = n_q < 1e-2 * n_p or flipped
+            if not refuse and h > 4 * min_step:  # continuation._overshoots
+                refuse = out[8] > big_first or (abs(out[4] - pneg) > 1 and h > multiple_h)
+            if not refuse:
+                return STEP, -1, h, asym, facts, out, su, sl
+        else:  # a failed corrector next to a crossing branch: is it a merge target?
+            for j in range(target_lam.shape[0]):
+                ru = target_u[j] - pu
+                rl = target_lam[j] - plam
+                if math.sqrt(max(_arc_dot(w2, c2, ru, rl, ru, rl), 0.0)) <= 2.0 * h:
+                    return MERGED, j, h, asym, facts, out, tu, tlam
+        h *= 0.5
+        if h < min_step:
+            return STEP_FAILED, -1, h, asym, facts, out, su, sl
+
+
 REFINED, SPLIT, FALLBACK = 0, 1, 2
 
 
