@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gsgcad.mechanics.arclength import Arc, Point, Tangent
+from gsgcad.mechanics.kernels import null_vector
 
 _ORTHOGONAL = 1e-4  # |φᵀf|/|f| below which a singular point is a bifurcation, not a limit
 _BRACKET_ITER = 4  # Newton iterations allowed for a bracket-narrowing point
@@ -118,9 +119,12 @@ def _on_chord(arc: Arc, m: Point, a: tuple[float, Point], b: tuple[float, Point]
 
 def null_space(p: Point, k: int) -> np.ndarray:
     """(k, n) orthonormal basis of the k-dimensional near-null space of p's tangent, by
-    block inverse iteration with its factor; each vector signed so its largest entry is > 0."""
+    block inverse iteration with its factor; each vector signed so its largest entry is > 0.
+    One vector with a banded L·D·Lᵀ factor: the same iteration compiled (``kernels.null_vector``)."""
     n = p.u.size
     X = _start_block(n, k)
+    if k == 1 and p.F.band is not None:
+        return null_vector(*p.F.band, X).T
     for _ in range(3):
         if k == 1:  # one vector: normalising is its QR
             X = p.F.solve(X).reshape(n, 1)

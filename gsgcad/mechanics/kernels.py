@@ -299,6 +299,78 @@ def ldl_solve(ab, kl, b):
 
 
 @njit(**_JIT)
+def _pairwise_block(a, lo, n):
+    """Σ a[lo : lo + n], n <= 128, as numpy's pairwise sum adds a block: below 8 in order, else by
+    8 accumulators, combined as a tree, and the rest in order."""
+    if n < 8:
+        s = 0.0
+        for i in range(lo, lo + n):
+            s += a[i]
+        return s
+    r = a[lo: lo + 8].copy()
+    m = n - n % 8
+    for i in range(8, m, 8):
+        for k in range(8):
+            r[k] += a[lo + i + k]
+    s = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+    for i in range(lo + m, lo + n):
+        s += a[i]
+    return s
+
+
+@njit(**_JIT)
+def pairwise_sum(a):
+    """np.sum of a contiguous 1-D float array, bitwise: numpy's pairwise summation, which halves a
+    range longer than 128 at a multiple of 8 and adds the two halves' sums (``_pairwise_block``
+    for the rest); the recursion walked with an explicit stack (numba's cache cannot keep a
+    recursive function)."""
+    lo = np.zeros(64, dtype=np.int64)  # the ranges from the root to the current one
+    size = np.zeros(64, dtype=np.int64)
+    left = np.zeros(64)  # a range's left half's sum, once known
+    right = np.zeros(64, dtype=np.bool_)  # its right half is being summed
+    top = 0
+    size[0] = a.shape[0]
+    while True:
+        m = size[top]
+        if m > 128:  # descend into the left half
+            h = m // 2
+            h -= h % 8
+            lo[top + 1], size[top + 1], right[top + 1] = lo[top], h, False
+            top += 1
+            continue
+        v = _pairwise_block(a, lo[top], m)
+        while top > 0 and right[top]:  # a right half done: its parent's sum is complete
+            top -= 1
+            v = left[top] + v
+        if top == 0:
+            return v
+        # a left half done: keep its sum, go on with its sibling
+        par = top - 1
+        h = size[par] // 2
+        h -= h % 8
+        left[par] = v
+        lo[top], size[top], right[top] = lo[par] + h, size[par] - h, True
+
+
+@njit(**_JIT)
+def null_vector(lu, kl, x0):
+    """``critical.null_space`` of one vector with an L·D·Lᵀ factor (``ldl_band``'s lu, kl), operation
+    for operation: three inverse iterations from x0 (n, 1), each normalised to unit length (the
+    squares summed as numpy sums them), then signed so that its largest entry is positive.
+    Returns (n, 1)."""
+    n = x0.shape[0]
+    x = x0
+    for _ in range(3):
+        x = ldl_solve(lu, kl, x)
+        x /= math.sqrt(pairwise_sum((x * x).reshape(n)))
+    big = 0
+    for i in range(n):
+        if abs(x[i, 0]) > abs(x[big, 0]):
+            big = i
+    return x * np.sign(x[big, 0])
+
+
+@njit(**_JIT)
 def _unit(w2, c2, du, dlam):
     """``arclength.Arc.unit``: the same operations (numba's np.dot is the BLAS ddot numpy's is)."""
     n = math.sqrt(np.dot(w2 * du, du) + c2 * dlam * dlam)

@@ -34,11 +34,14 @@ class Factor:
         banded LU it is computed on first use (a second, pivot-free factorisation), since
         Newton iterations only solve and only converged points need it.
     sign: sign of det K; logdet: log |det K|; singular: an exactly zero pivot was met.
+    band: (lu, kl) of a banded L·D·Lᵀ (``kernels.ldl_band``) that ``solve`` uses, for compiled
+        callers (``critical.null_space``); None for other factorisations.
     """
 
-    def __init__(self, solve, logdet: float, singular: bool, sign: float, negative=None, inertia=None):
+    def __init__(self, solve, logdet: float, singular: bool, sign: float, negative=None, inertia=None, band=None):
         self.solve, self.logdet, self.singular, self.sign = solve, logdet, singular, sign
         self._negative, self._inertia = negative, inertia
+        self.band = band
 
     @property
     def negative(self) -> int:
@@ -228,4 +231,5 @@ def _factor_symband(K: SymBand) -> Factor:
 
 def ldl_factor(lu: np.ndarray, kl: int, neg: int, logdet: float, sign: float) -> Factor:
     """A Factor from a finished banded L·D·Lᵀ (``kernels.ldl_band``'s in-place result)."""
-    return Factor(lambda b: ldl_solve(lu, kl, np.ascontiguousarray(b, dtype=float)), logdet, False, sign, negative=neg)
+    return Factor(lambda b: ldl_solve(lu, kl, np.ascontiguousarray(b, dtype=float)), logdet, False, sign, negative=neg,
+                  band=(lu, kl))
