@@ -89,23 +89,48 @@ def _elements(case: dict, nn: int, nodes: np.ndarray):
     els = _list(case.get("elements"), "elements")
     if not els:
         raise InputError("elements: at least one element is needed")
-    conn, props = [], []
-    for i, e in enumerate(els):
-        w = f"elements[{i}]"
-        _dict(e, w, _ELEMENT_KEYS, _ELEMENT_KEYS)
-        ns = _list(e["nodes"], f"{w}.nodes")
-        if len(ns) != 2:
-            raise InputError(f"{w}.nodes: must be two node indices")
-        conn.append([_node(n, f"{w}.nodes", nn) for n in ns])
-        props.append([_num(e[k], f"{w}.{k}", positive=True) for k in ("E", "A", "I")])
-    conn = np.array(conn, dtype=int)
+    plain = _plain_elements(els, nn)
+    if plain is not None:
+        conn, props = plain
+    else:  # element by element, naming the first bad field
+        conn, props = [], []
+        for i, e in enumerate(els):
+            w = f"elements[{i}]"
+            _dict(e, w, _ELEMENT_KEYS, _ELEMENT_KEYS)
+            ns = _list(e["nodes"], f"{w}.nodes")
+            if len(ns) != 2:
+                raise InputError(f"{w}.nodes: must be two node indices")
+            conn.append([_node(n, f"{w}.nodes", nn) for n in ns])
+            props.append([_num(e[k], f"{w}.{k}", positive=True) for k in ("E", "A", "I")])
+        conn, props = np.array(conn, dtype=int), np.array(props)
     # lengths of all elements at once (per element, numpy's indexing cost more than the checks)
     d = nodes[conn[:, 1]] - nodes[conn[:, 0]]
     short = np.hypot(d[:, 0], d[:, 1]) <= 1e-12 * max(float(np.ptp(nodes, axis=0).max()), 1e-300)
     if short.any():
         i = int(np.argmax(short))
         raise InputError(f"elements[{i}]: zero length (nodes {conn[i, 0]} and {conn[i, 1]} coincide)")
-    return conn, np.array(props)
+    return conn, props
+
+
+_PLAIN = (int, float)
+
+
+def _plain_elements(els: list, nn: int):
+    """(conn, props) of elements all given plainly ({"nodes": [i, j], "E", "A", "I"}, node
+    indices ints in range, E, A, I positive finite ints or floats), checked all at once; None
+    if any is not (the caller then checks element by element, for the message)."""
+    if not all(type(e) is dict and e.keys() == _ELEMENT_KEYS for e in els):
+        return None
+    ends = [e["nodes"] for e in els]
+    vals = [(e["E"], e["A"], e["I"]) for e in els]
+    if not all(type(c) is list and len(c) == 2 and type(c[0]) is int and type(c[1]) is int for c in ends):
+        return None
+    if not all(type(a) in _PLAIN and type(b) in _PLAIN and type(c) in _PLAIN for a, b, c in vals):
+        return None
+    conn, props = np.array(ends, dtype=int), np.array(vals, dtype=float)
+    if conn.min() < 0 or conn.max() >= nn or not np.all(np.isfinite(props) & (props > 0)):
+        return None
+    return conn, props
 
 
 def _supports(case: dict, nn: int) -> np.ndarray:
@@ -189,11 +214,13 @@ def parse_case(case: dict) -> FrameCase:
     raw = _list(case.get("nodes"), "nodes")
     if len(raw) < 2:
         raise InputError("nodes: at least two nodes are needed")
-    for i, xy in enumerate(raw):
-        if not isinstance(xy, list) or len(xy) != 2:
-            raise InputError(f"nodes[{i}]: must be [x, y]")
-        for v in xy:
-            _num(v, f"nodes[{i}]")
+    plain = all(type(xy) is list and len(xy) == 2 and type(xy[0]) in _PLAIN and type(xy[1]) in _PLAIN for xy in raw)
+    if not plain or not np.all(np.isfinite(np.array(raw, dtype=float))):  # node by node, for the message
+        for i, xy in enumerate(raw):
+            if not isinstance(xy, list) or len(xy) != 2:
+                raise InputError(f"nodes[{i}]: must be [x, y]")
+            for v in xy:
+                _num(v, f"nodes[{i}]")
     nodes = np.array(raw, dtype=float)
     nn = len(nodes)
     conn, props = _elements(case, nn, nodes)

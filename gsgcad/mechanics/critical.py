@@ -25,7 +25,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from gsgcad.mechanics.arclength import Arc, Point, Tangent
-from gsgcad.mechanics.kernels import null_vector
+from gsgcad.mechanics.kernels import mirror_turns, null_vector, symmetric_ends
+from gsgcad.mechanics.symmetry import Mirror
 
 _ORTHOGONAL = 1e-4  # |φᵀf|/|f| below which a singular point is a bifurcation, not a limit
 _BRACKET_ITER = 4  # Newton iterations allowed for a bracket-narrowing point
@@ -216,6 +217,8 @@ def _symmetric_states(arc: Arc, a: Point, b: Point):
     mirror = arc.p.mirror
     if mirror is None:
         return None
+    if isinstance(mirror, Mirror):  # the same test compiled
+        return SymmetricPart(mirror) if symmetric_ends(arc.tw, a.u, b.u, mirror.perm, mirror.sgn, _SYMMETRIC) else None
     size = max(_norm(arc.tw * a.u), _norm(arc.tw * b.u))
     if all(_norm(arc.tw * (q.u - mirror(q.u))) <= _SYMMETRIC * size for q in (a, b)):
         return SymmetricPart(mirror)
@@ -399,6 +402,8 @@ def mirror_crossing(arc: Arc, base: Point, t: Tangent, h: float, end: Point, mir
     sees it, and the index is compared just before it for the crossings on the way.
     asymmetric: |u − mirror(u)|/|u| below which the base counts as symmetric (no test)."""
     tw = arc.tw
+    if isinstance(mirror, Mirror) and not mirror_turns(tw, base.u, end.u, mirror.perm, mirror.sgn, asymmetric):
+        return []  # the common case, by the same test compiled
     ab = tw * (base.u - mirror(base.u))
     ae = tw * (end.u - mirror(end.u))
     size = _norm(tw * base.u)

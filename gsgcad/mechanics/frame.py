@@ -64,7 +64,8 @@ def _numbering(case: FrameCase) -> np.ndarray:
 
     nn = len(case.nodes)
     a, b = case.conn[:, 0], case.conn[:, 1]
-    keys = np.unique(np.r_[a * nn + b, b * nn + a])  # the node graph's CSR pattern, built directly (no COO)
+    keys = np.sort(np.r_[a * nn + b, b * nn + a])  # the node graph's CSR pattern, built directly (no COO)
+    keys = keys[np.r_[True, keys[1:] != keys[:-1]]]  # np.unique's result, without its dispatch
     indptr = np.searchsorted(keys // nn, np.arange(nn + 1)).astype(np.int32)
     g = sp.csr_matrix((np.ones(keys.size), (keys % nn).astype(np.int32), indptr), shape=(nn, nn))
     order = reverse_cuthill_mckee(g, symmetric_mode=True)
@@ -144,8 +145,7 @@ class FrameModel:
         self._no_targets = np.zeros((0, self.n)), np.zeros(0)
         self._mirror = mirror_map(case, self.dof)
         if self._mirror is not None:  # the mirror as arrays: mirror(v)[i] = sgn[i]·v[perm[i]]
-            img = self._mirror(np.arange(1.0, self.n + 1.0))
-            self._mirror_arrays = (np.abs(img).astype(np.int64) - 1, np.sign(img))
+            self._mirror_arrays = (self._mirror.perm.astype(np.int64), self._mirror.sgn)
 
     # the numpy path's storage maps, built on first use (the compiled path needs none)
     @cached_property

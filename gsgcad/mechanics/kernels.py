@@ -536,6 +536,31 @@ def _asymmetry(tw, u, perm, sgn):
 
 
 @njit(**_JIT)
+def mirror_turns(tw, bu, eu, perm, sgn, asymmetric):
+    """``critical.mirror_crossing``'s test, operation for operation: the step base bu is not
+    symmetric (its asymmetry tw·(u − mirror(u)) above `asymmetric` of |tw·u|) and that
+    asymmetry turns over between bu and the step end eu."""
+    ab = _asymmetry(tw, bu, perm, sgn)
+    ae = _asymmetry(tw, eu, perm, sgn)
+    wu = tw * bu
+    return not (math.sqrt(np.dot(ab, ab)) <= asymmetric * math.sqrt(np.dot(wu, wu)) or np.dot(ab, ae) >= 0.0)
+
+
+@njit(**_JIT)
+def symmetric_ends(tw, au, bu, perm, sgn, rel):
+    """``critical._symmetric_states``'s test, operation for operation: both states au and bu are
+    mirror-symmetric to `rel` of the larger |tw·u|."""
+    wa = tw * au
+    wb = tw * bu
+    size = max(math.sqrt(np.dot(wa, wa)), math.sqrt(np.dot(wb, wb)))
+    for u in (au, bu):
+        d = _asymmetry(tw, u, perm, sgn)
+        if not math.sqrt(np.dot(d, d)) <= rel * size:
+            return False
+    return True
+
+
+@njit(**_JIT)
 def step_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead, growth,
               pu, plam, pneg, tu, tlam, h, asym, w2, c2, tw, tol, max_iter, floor, no_perm, no_sgn,
               cos_max, cos_slack, min_step, big_first, multiple_h, mirror_test, asymmetric, perm, sgn, target_u,

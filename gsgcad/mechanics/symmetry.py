@@ -20,7 +20,7 @@ def _node_map(X: np.ndarray, axis: int, at: float, tol: float) -> np.ndarray | N
     Y = X.copy()
     Y[:, axis] = 2.0 * at - Y[:, axis]
     dist, img = cKDTree(X).query(Y)
-    return img if np.all(dist <= tol) and np.unique(img).size == img.size else None
+    return img if np.all(dist <= tol) and np.array_equal(np.sort(img), np.arange(img.size)) else None  # a permutation
 
 
 def _same(a: np.ndarray, b: np.ndarray) -> bool:
@@ -70,7 +70,7 @@ def _loads_match(case, img: np.ndarray, sign: np.ndarray) -> bool:
 
 
 def mirror_map(case, dof: np.ndarray):
-    """Callable mirroring a free-dof vector, or None if the case has no mirror symmetry.
+    """The ``Mirror`` of a free-dof vector, or None if the case has no mirror symmetry.
 
     dof: (nn, 3) free-dof index of each node's x, y, r (−1 fixed).
     """
@@ -91,9 +91,16 @@ def mirror_map(case, dof: np.ndarray):
         perm[dst] = src
         sgn = np.empty(src.size)
         sgn[dst] = s
-
-        def mirror(v: np.ndarray, perm=perm, sgn=sgn) -> np.ndarray:
-            return sgn * v[perm]
-
-        return mirror
+        return Mirror(perm, sgn)
     return None
+
+
+class Mirror:
+    """The mirror image of a free-dof vector: mirror(v)[i] = sgn[i]·v[perm[i]] (sgn ±1); perm and
+    sgn are what compiled code needs to apply it (kernels)."""
+
+    def __init__(self, perm: np.ndarray, sgn: np.ndarray):
+        self.perm, self.sgn = perm, sgn
+
+    def __call__(self, v: np.ndarray) -> np.ndarray:
+        return self.sgn * v[self.perm]
