@@ -75,6 +75,9 @@ class Problem:
         there); it halves cursor.h and updates cursor.asym as the Python loop does, adds its
         factorisations to ``arc.factorizations``, and NotImplemented hands the attempt it
         stopped at back to the Python loop.
+    zero_loader(arc, base, t, h, end) -> (h, Point) | NotImplemented: an optional compiled
+        equivalent of ``critical.zero_load`` (it adds its factorisations to ``arc.factorizations``);
+        NotImplemented hands the search to the Python loop.
     """
 
     n: int
@@ -91,6 +94,7 @@ class Problem:
     refine: str = "det"
     refiner: Callable | None = None
     stepper: Callable | None = None
+    zero_loader: Callable | None = None
 
 
 @dataclass(frozen=True)

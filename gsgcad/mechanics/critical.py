@@ -389,6 +389,10 @@ def step_root(arc: Arc, base: Point, t: Tangent, h: float, end: Point, fun, what
 
 def zero_load(arc: Arc, base: Point, t: Tangent, h: float, end: Point) -> tuple[float, Point]:
     """The state with λ = 0 between base and end (λ changes sign across the step)."""
+    if arc.p.zero_loader is not None:  # the same search, compiled
+        out = arc.p.zero_loader(arc, base, t, h, end)
+        if out is not NotImplemented:
+            return out
     return step_root(arc, base, t, h, end, lambda p: np.sqrt(arc.c2) * p.lam, "the zero-load state")
 
 

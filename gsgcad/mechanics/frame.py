@@ -23,7 +23,7 @@ from gsgcad.mechanics.corotational import beam, pressure
 from gsgcad.mechanics.critical import _BRACKET_ITER, _MAX_REFINE, _SECANT_REL, SymmetricPart
 from gsgcad.mechanics.kernels import (CONVERGED, CONVERGED_UNTRUSTED, FAILED, FALLBACK, MERGED, SPLIT, STEP,
                                       STEP_FALLBACK, UNTRUSTED, assemble_band, assemble_follower, correct_band,
-                                      ldl_band, refine_band, step_band)
+                                      ldl_band, refine_band, step_band, zero_load_band)
 from gsgcad.mechanics.linalg import _GROWTH, Band, Factor, SymBand, _band_lu, _general_band, band_layout, ldl_factor
 from gsgcad.mechanics.symmetry import mirror_map
 
@@ -315,6 +315,16 @@ class FrameModel:
             return NotImplemented  # an untrusted factor: the Python loop redoes this attempt
         return "failed", out[0] != FAILED
 
+    def _zero_load_compiled(self, arc, base, t, h, end):
+        """critical.zero_load's search in one compiled call (kernels.zero_load_band)."""
+        found, hz, out, facts = zero_load_band(
+            *self._band_args, base.u, float(base.lam), t.u, float(t.lam), float(h), end.u, float(end.lam), arc.w2,
+            float(arc.c2), arc.tw, float(arc.tol), int(arc.max_iter), _FLOOR, self._no_perm, self._no_sgn, _MAX_REFINE)
+        if not found:
+            return NotImplemented  # unresolved or an untrusted factor: the Python loop redoes (and reports) it
+        arc.factorizations += facts
+        return hz, self._point(out, True)
+
     def _point(self, out, unprojected: bool) -> Point:
         """The converged Point of a compiled corrector result (None if it failed); with the
         corrector's own K⁻¹f (``Point.v``) if its solves were not projected and its factor is
@@ -387,6 +397,7 @@ class FrameModel:
             corrector=self._correct_compiled if self.sym_kl is not None else None,
             refiner=self._refine_compiled if self.sym_kl is not None else None,
             stepper=self._step_compiled if self.sym_kl is not None else None,
+            zero_loader=self._zero_load_compiled if self.sym_kl is not None else None,
             refine="secant",
         )
 

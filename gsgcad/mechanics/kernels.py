@@ -632,6 +632,84 @@ REFINED, SPLIT, FALLBACK = 0, 1, 2
 
 
 @njit(**_JIT)
+def _final_point(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead, growth, base_u, base_lam, tu, tlam,
+                 h, ha, ua, lama, hb, ub, lamb, w2, c2, tw, tol, max_iter, floor, no_perm, no_sgn, guess):
+    """``critical.step_root``'s solve at step parameter h: ``_on_step(final=True)`` (the corrector
+    from the chord between the brackets, else from the step's predictor) kept only if the state
+    lies ``_on_chord``. Returns (ok, correct_band's result, factorisations, untrusted): an
+    untrusted factor met stops at once (the caller hands the search back to Python)."""
+    lam0 = _chord(h, ha, ua, lama, hb, ub, lamb, no_perm, no_sgn, guess)
+    out = correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead, growth, base_u, base_lam,
+                       tu, tlam, h, guess, lam0, w2, c2, tw, tol, max_iter, floor, no_perm, no_sgn)
+    if out[0] == UNTRUSTED:
+        return False, out, 0, True
+    facts = out[7]
+    if out[0] == FAILED:  # from the predictor on the same hyperplane
+        out = correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead, growth, base_u,
+                           base_lam, tu, tlam, h, base_u + h * tu, base_lam + h * tlam, w2, c2, tw, tol, max_iter,
+                           floor, no_perm, no_sgn)
+        if out[0] == UNTRUSTED:
+            return False, out, facts, True
+        facts += out[7]
+        if out[0] == FAILED:
+            return False, out, facts, False
+    # critical._on_chord: no farther from the chord than the bracket is long
+    lc = _chord(h, ha, ua, lama, hb, ub, lamb, no_perm, no_sgn, guess)
+    gu = out[1] - guess
+    su = ub - ua
+    near = _arc_dot(w2, c2, gu, out[2] - lc, gu, out[2] - lc) <= _arc_dot(w2, c2, su, lamb - lama, su, lamb - lama)
+    return near, out, facts, False
+
+
+@njit(**_JIT)
+def zero_load_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead, growth, base_u, base_lam, tu,
+                   tlam, h, end_u, end_lam, w2, c2, tw, tol, max_iter, floor, no_perm, no_sgn, max_refine):
+    """``critical.zero_load`` for a frame with dead loads only in one call: ``step_root`` on
+    √c²·λ (Illinois on the step parameter, ``_near``'s steps back where the corrector fails),
+    every point solved as there (``_final_point``), the same operations in the same order.
+    Returns (found, h, correct_band's result at h, factorisations); not found (the search left
+    its bracket unresolved, or met an untrusted factor) hands the whole search back to the
+    Python loop, which reports it, and whose factorisations are then the ones counted."""
+    n = base_u.shape[0]
+    guess = np.empty(n)
+    sc = math.sqrt(c2)
+    ha, ua, lama, hb, ub, lamb = 0.0, base_u, base_lam, h, end_u, end_lam
+    fa, fb = sc * base_lam, sc * end_lam
+    side = 0
+    facts = 0
+    for _ in range(max_refine):
+        width = hb - ha
+        hm = min(max((ha * fb - hb * fa) / (fb - fa), ha + 1e-3 * width), hb - 1e-3 * width)
+        far = hb if hb - hm > hm - ha else ha
+        ok = False
+        for k in range(4):
+            if k > 0:
+                hm = hm + (1e-3, 1e-2, 1e-1)[k - 1] * (far - hm)
+            ok, out, f, untrusted = _final_point(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead,
+                                                 growth, base_u, base_lam, tu, tlam, hm, ha, ua, lama, hb, ub, lamb,
+                                                 w2, c2, tw, tol, max_iter, floor, no_perm, no_sgn, guess)
+            facts += f
+            if untrusted:
+                return False, hm, out, facts
+            if ok:
+                break
+        if not ok:
+            break
+        fm = sc * out[2]
+        if abs(fm) <= tol or width <= tol:
+            return True, hm, out, facts
+        if fm * fa > 0:  # critical._illinois, the new point replacing end a
+            ha, ua, lama, fa = hm, out[1].copy(), out[2], fm
+            fb = 0.5 * fb if side == -1 else fb
+            side = -1
+        else:
+            hb, ub, lamb, fb = hm, out[1].copy(), out[2], fm
+            fa = 0.5 * fa if side == 1 else fa
+            side = 1
+    return False, hm, out, facts
+
+
+@njit(**_JIT)
 def _det_rel(sign, logdet, ref):
     return sign * math.exp(min(max(logdet - ref, -700.0), 700.0))
 
