@@ -74,7 +74,8 @@ class Problem:
         an optional compiled equivalent of ``_Tracer._attempts`` (rules: its thresholds, see
         there); it halves cursor.h and updates cursor.asym as the Python loop does, adds its
         factorisations to ``arc.factorizations``, and NotImplemented hands the attempt it
-        stopped at back to the Python loop.
+        stopped at back to the Python loop (as it does when ``corrector`` is not the model's
+        own: the compiled loops run that one's iteration).
     zero_loader(arc, base, t, h, end) -> (h, Point) | NotImplemented: an optional compiled
         equivalent of ``critical.zero_load`` (it adds its factorisations to ``arc.factorizations``);
         NotImplemented hands the search to the Python loop.

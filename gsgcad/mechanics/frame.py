@@ -291,7 +291,10 @@ class FrameModel:
         return h, self._point(out, project is None), (na, nb), refined, code == SPLIT
 
     def _step_compiled(self, arc, cur, merge, rules):
-        """continuation._Tracer._attempts in one compiled call (kernels.step_band)."""
+        """continuation._Tracer._attempts in one compiled call (kernels.step_band); NotImplemented if
+        the problem's corrector is not this model's (the Python loop then calls that one)."""
+        if arc.p.corrector != self._correct_compiled:
+            return NotImplemented
         mirror_test = cur.branch != 0 and self._mirror is not None
         perm, sgn = self._mirror_arrays if mirror_test else (self._no_perm, self._no_sgn)
         if merge:
@@ -316,7 +319,10 @@ class FrameModel:
         return "failed", out[0] != FAILED
 
     def _zero_load_compiled(self, arc, base, t, h, end):
-        """critical.zero_load's search in one compiled call (kernels.zero_load_band)."""
+        """critical.zero_load's search in one compiled call (kernels.zero_load_band); NotImplemented
+        if the problem's corrector is not this model's (as _step_compiled)."""
+        if arc.p.corrector != self._correct_compiled:
+            return NotImplemented
         found, hz, out, facts = zero_load_band(
             *self._band_args, base.u, float(base.lam), t.u, float(t.lam), float(h), end.u, float(end.lam), arc.w2,
             float(arc.c2), arc.tw, float(arc.tol), int(arc.max_iter), _FLOOR, self._no_perm, self._no_sgn, _MAX_REFINE)
