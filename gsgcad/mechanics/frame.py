@@ -23,7 +23,7 @@ from gsgcad.mechanics.corotational import beam, pressure
 from gsgcad.mechanics.critical import _BRACKET_ITER, _MAX_REFINE, _SECANT_REL, SymmetricPart
 from gsgcad.mechanics.kernels import (CONVERGED, CONVERGED_UNTRUSTED, FAILED, FALLBACK, MERGED, SPLIT, STEP,
                                       STEP_FALLBACK, UNTRUSTED, assemble_band, assemble_follower, correct_band,
-                                      ldl_band, refine_band, step_band, zero_load_band)
+                                      cuthill_mckee, ldl_band, refine_band, step_band, zero_load_band)
 from gsgcad.mechanics.linalg import _GROWTH, Band, Factor, SymBand, _band_lu, _general_band, band_layout, ldl_factor
 from gsgcad.mechanics.symmetry import mirror_map
 
@@ -59,16 +59,18 @@ class _Scatter:
 
 def _numbering(case: FrameCase) -> np.ndarray:
     """Free-dof index of every (node, dof), −1 if fixed; nodes in reverse Cuthill–McKee
-    order so that K is banded whatever the case's node numbering."""
-    from scipy.sparse.csgraph import reverse_cuthill_mckee
-
+    order so that K is banded whatever the case's node numbering (scipy's reverse_cuthill_mckee,
+    compiled: kernels.cuthill_mckee, without building the graph's sparse matrix)."""
     nn = len(case.nodes)
     a, b = case.conn[:, 0], case.conn[:, 1]
     keys = np.sort(np.r_[a * nn + b, b * nn + a])  # the node graph's CSR pattern, built directly (no COO)
     keys = keys[np.r_[True, keys[1:] != keys[:-1]]]  # np.unique's result, without its dispatch
     indptr = np.searchsorted(keys // nn, np.arange(nn + 1)).astype(np.int32)
-    g = sp.csr_matrix((np.ones(keys.size), (keys % nn).astype(np.int32), indptr), shape=(nn, nn))
-    order = reverse_cuthill_mckee(g, symmetric_mode=True)
+    ind = (keys % nn).astype(np.int32)
+    degree = np.diff(indptr).astype(np.int32)
+    rows = keys // nn
+    degree[rows[ind == rows]] += 1  # scipy counts a node's own entry twice (there is none: no element joins a node to itself)
+    order = cuthill_mckee(ind, indptr, degree, np.argsort(degree).astype(np.int32))
     dof = -np.ones((nn, 3), dtype=int)
     free = ~case.fixed[order]
     dof[order[:, None].repeat(3, 1)[free], np.nonzero(free)[1]] = np.arange(np.count_nonzero(free))

@@ -628,6 +628,56 @@ def step_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead, g
             return STEP_FAILED, -1, h, asym, facts, out, su, sl
 
 
+@njit(**_JIT)
+def cuthill_mckee(ind, ptr, degree, inds):
+    """scipy.sparse.csgraph.reverse_cuthill_mckee(g, symmetric_mode=True) of the graph g with CSR
+    pattern (ind, ptr), step for step, without building g: from each component's node first in
+    `inds` (numpy's argsort of `degree`, as scipy takes it; degree: row lengths, a diagonal
+    entry counted twice) a breadth-first search whose every node's new neighbours are
+    insertion-sorted by degree; the order reversed. Returns it (int32, as scipy's)."""
+    n = ptr.shape[0] - 1
+    order = np.zeros(n, dtype=np.int32)
+    where = np.empty(n, dtype=np.int64)  # position of each node in inds
+    for k in range(n):
+        where[inds[k]] = k
+    temp = np.zeros(max(degree.max(), 1), dtype=np.int32)
+    count = 0
+    for z in range(n):
+        if inds[z] != -1:
+            seed = inds[z]
+            order[count] = seed
+            count += 1
+            inds[where[seed]] = -1
+            start, end = count - 1, count
+            while start < end:
+                for ii in range(start, end):
+                    i = order[ii]
+                    old = count
+                    for jj in range(ptr[i], ptr[i + 1]):
+                        j = ind[jj]
+                        if inds[where[j]] != -1:
+                            inds[where[j]] = -1
+                            order[count] = j
+                            count += 1
+                    m = 0
+                    for kk in range(old, count):
+                        temp[m] = degree[order[kk]]
+                        m += 1
+                    for kk in range(1, m):  # insertion sort by degree
+                        d, node = temp[kk], order[old + kk]
+                        ll = kk
+                        while ll > 0 and d < temp[ll - 1]:
+                            temp[ll] = temp[ll - 1]
+                            order[old + ll] = order[old + ll - 1]
+                            ll -= 1
+                        temp[ll] = d
+                        order[old + ll] = node
+                start, end = end, count
+        if count == n:
+            break
+    return order[::-1].copy()
+
+
 REFINED, SPLIT, FALLBACK = 0, 1, 2
 
 

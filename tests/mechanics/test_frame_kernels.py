@@ -148,3 +148,82 @@ def test_compiled_next_tangent_is_the_numpy_arithmetic_bit_for_bit():
             assert np.array_equal(got_u, want.u) and got_lam == want.lam
             if cos_slack == 0.999999:
                 assert want is sec  # random directions: the secant fallback was exercised
+
+
+def test_compiled_steps_and_zero_load_states_equal_the_python_loops_bitwise():
+    """kernels.step_band (a step's attempts) and zero_load_band against the Python loops they
+    copy (continuation._Tracer._attempts, critical.step_root; the model's hooks removed) on the
+    cosine beam's whole trace, primary and followed: the same steps, factorisations, states."""
+    import dataclasses
+
+    from gsgcad.mechanics.continuation import trace
+
+    fc = parse_case(cosine_beam(32))
+    problem = FrameModel(fc).problem()
+    assert problem.stepper is not None and problem.zero_loader is not None
+    compiled = trace(problem, max_abs=fc.max_abs)
+    python = trace(dataclasses.replace(problem, stepper=None, zero_loader=None), max_abs=fc.max_abs)
+    assert (compiled.steps, compiled.factorizations) == (python.steps, python.factorizations)
+    assert len(compiled.primary.zero_load) + len(compiled.followed.zero_load) >= 2  # zero-load states were met
+    for a, b in ((compiled.primary, python.primary), (compiled.followed, python.followed)):
+        assert np.array_equal(a.states, b.states) and np.array_equal(a.lam, b.lam) and np.array_equal(a.s, b.s)
+        assert [(c.kind, c.lam) for c in a.critical] == [(c.kind, c.lam) for c in b.critical]
+        assert [(e.lam, e.control) for e in a.zero_load] == [(e.lam, e.control) for e in b.zero_load]
+
+
+def test_pairwise_sum_is_numpys_sum_bitwise():
+    """kernels.pairwise_sum (numpy's pairwise summation rewritten) against np.sum itself on
+    sums whose rounding depends on the order, across the block (8, 128) and halving sizes."""
+    from gsgcad.mechanics.kernels import pairwise_sum
+
+    rng = np.random.default_rng(6)
+    for n in [*range(0, 140), 255, 256, 257, 1000, 1031, 6003, 20011]:
+        a = rng.standard_normal(n) * 10.0 ** rng.uniform(-6, 6, n)
+        assert pairwise_sum(a) == np.sum(a)
+
+
+def test_compiled_null_vector_equals_the_numpy_inverse_iteration():
+    """critical.null_space's compiled one-vector path (kernels.null_vector) against its numpy
+    block iteration (the same Factor without its band) at states of an indefinite tangent."""
+    from gsgcad.mechanics.arclength import Point
+    from gsgcad.mechanics.critical import null_space
+    from gsgcad.mechanics.linalg import Factor
+
+    rng = np.random.default_rng(7)
+    for model in _models():
+        for lam in (0.05, 2.0, 40.0):
+            u = 0.05 * rng.standard_normal(model.n)
+            F = factor(model.assemble(u, lam)[1])
+            assert F.band is not None
+            plain = Factor(F.solve, F.logdet, F.singular, F.sign, negative=F.negative)
+            a, b = null_space(Point(u, lam, F, model.f_dead), 1), null_space(Point(u, lam, plain, model.f_dead), 1)
+            assert np.array_equal(a, b) and np.max(a) > 0
+
+
+def test_compiled_node_order_is_scipys_reverse_cuthill_mckee():
+    """kernels.cuthill_mckee against scipy.sparse.csgraph.reverse_cuthill_mckee on randomly
+    numbered chains, random graphs (ties in degree) and graphs of several components."""
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import reverse_cuthill_mckee
+
+    from gsgcad.mechanics.kernels import cuthill_mckee
+
+    rng = np.random.default_rng(8)
+    for trial in range(120):
+        nn = int(rng.integers(3, 300))
+        p = rng.permutation(nn)
+        if trial % 3 == 0:  # a chain
+            a, b = p[:-1], p[1:]
+        elif trial % 3 == 1:  # random edges
+            a, b = rng.integers(0, nn, 2 * nn), rng.integers(0, nn, 2 * nn)
+            a, b = a[a != b], b[a != b]
+        else:  # two chains
+            cut = nn // 2
+            a, b = np.r_[p[:cut - 1], p[cut:-1]], np.r_[p[1:cut], p[cut + 1:]]
+        keys = np.unique(np.r_[a * nn + b, b * nn + a])
+        ptr = np.searchsorted(keys // nn, np.arange(nn + 1)).astype(np.int32)
+        ind = (keys % nn).astype(np.int32)
+        g = sp.csr_matrix((np.ones(keys.size), ind, ptr), shape=(nn, nn))
+        degree = np.diff(ptr).astype(np.int32)
+        assert np.array_equal(cuthill_mckee(ind, ptr, degree, np.argsort(degree).astype(np.int32)),
+                              reverse_cuthill_mckee(g, symmetric_mode=True))
