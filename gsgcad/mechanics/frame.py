@@ -145,6 +145,7 @@ class FrameModel:
                                self._spring_dof_c, self._spring_k_c, _FOLDED, self.f_dead, _GROWTH)
         self._no_perm, self._no_sgn = np.zeros(0, dtype=np.int64), np.zeros(0)
         self._no_targets = np.zeros((0, self.n)), np.zeros(0)
+        self._step_for = self._targets_for = None  # _step_compiled's arguments of the current trace
         self._mirror = mirror_map(case, self.dof)
         if self._mirror is not None:  # the mirror as arrays: mirror(v)[i] = sgn[i]·v[perm[i]]
             self._mirror_arrays = (self._mirror.perm.astype(np.int64), self._mirror.sgn)
@@ -299,17 +300,24 @@ class FrameModel:
             return NotImplemented
         mirror_test = cur.branch != 0 and self._mirror is not None
         perm, sgn = self._mirror_arrays if mirror_test else (self._no_perm, self._no_sgn)
-        if merge:
-            target_u = np.array([x.u for _, x in merge])
-            target_lam = np.array([x.lam for _, x in merge], dtype=float)
+        key = self._step_for
+        if key is None or key[0] is not arc or key[1] is not rules or key[2] != arc.c2:
+            # the arguments fixed for a whole trace, built once (the objects kept: no reused ids)
+            self._step_for = key = (arc, rules, arc.c2, (
+                arc.w2, float(arc.c2), arc.tw, float(arc.tol), int(arc.max_iter), _FLOOR, self._no_perm,
+                self._no_sgn, rules["cos_max"], rules["cos_slack"], float(rules["min_step"]),
+                float(rules["big_first"]), float(rules["multiple_h"]), rules["asymmetric"]))
+        if not merge:
+            targets = self._no_targets
+        elif self._targets_for is None or self._targets_for[0] is not merge:  # one list per run
+            self._targets_for = (merge, (np.array([x.u for _, x in merge]), np.array([x.lam for _, x in merge], dtype=float)))
+            targets = self._targets_for[1]
         else:
-            target_u, target_lam = self._no_targets
+            targets = self._targets_for[1]
         p, t = cur.p, cur.t
         code, j, h, asym, facts, out, tu, tlam = step_band(
-            *self._band_args, p.u, float(p.lam), p.neg, t.u, float(t.lam), float(cur.h), float(cur.asym),
-            arc.w2, float(arc.c2), arc.tw, float(arc.tol), int(arc.max_iter), _FLOOR, self._no_perm, self._no_sgn,
-            rules["cos_max"], rules["cos_slack"], float(rules["min_step"]), float(rules["big_first"]),
-            float(rules["multiple_h"]), mirror_test, rules["asymmetric"], perm, sgn, target_u, target_lam)
+            *self._band_args, p.u, float(p.lam), p.neg, t.u, float(t.lam), float(cur.h), float(cur.asym), *key[3],
+            mirror_test, perm, sgn, *targets)
         cur.h, cur.asym = h, asym
         arc.factorizations += facts
         if code == STEP:

@@ -563,7 +563,7 @@ def symmetric_ends(tw, au, bu, perm, sgn, rel):
 @njit(**_JIT)
 def step_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead, growth,
               pu, plam, pneg, tu, tlam, h, asym, w2, c2, tw, tol, max_iter, floor, no_perm, no_sgn,
-              cos_max, cos_slack, min_step, big_first, multiple_h, mirror_test, asymmetric, perm, sgn, target_u,
+              cos_max, cos_slack, min_step, big_first, multiple_h, asymmetric, mirror_test, perm, sgn, target_u,
               target_lam):
     """One accepted step of ``continuation._Tracer.run`` for a frame with dead loads only, in one
     call: from the point (pu, plam, pneg negative pivots) along the tangent (tu, tlam) with step
