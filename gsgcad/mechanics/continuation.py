@@ -36,7 +36,8 @@ import numpy as np
 from gsgcad.mechanics.arclength import Arc, Point, Tangent
 from gsgcad.mechanics.critical import (Crossing, NoEquilibrium, branch_tangent, crossings, mirror_crossing,
                                        zero_load)
-from gsgcad.mechanics.kernels import next_tangent
+from gsgcad.mechanics.kernels import next_tangent, symmetric_mode
+from gsgcad.mechanics.symmetry import Mirror
 
 
 def _norm(x: np.ndarray) -> float:
@@ -254,10 +255,15 @@ def _symmetry(problem: Problem, modes: np.ndarray) -> str | None:
     """Symmetry of a critical mode; for a multiple point, of each mode class its null space holds."""
     if problem.mirror is None:
         return None
+    mirror = problem.mirror
     kinds = []
     for m in modes:
-        mm = problem.mirror(m)
-        kinds.append("symmetric" if _norm(mm - m) < _norm(mm + m) else "antisymmetric")
+        if isinstance(mirror, Mirror):  # the same test compiled
+            symmetric = symmetric_mode(m, mirror.perm, mirror.sgn)
+        else:
+            mm = mirror(m)
+            symmetric = _norm(mm - m) < _norm(mm + m)
+        kinds.append("symmetric" if symmetric else "antisymmetric")
     return "+".join(sorted(set(kinds), reverse=True))
 
 

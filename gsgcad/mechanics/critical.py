@@ -302,7 +302,7 @@ def _refine_secant(arc: Arc, base: Point, t: Tangent, a: tuple[float, Point], b:
 def _kind(base: Point, t: Tangent, pc: Point, modes: np.ndarray) -> str:
     """Limit point if the load does work on a critical mode (φᵀf ≠ 0: λ cannot grow
     through the point), else bifurcation. A limit point is a max if λ was rising."""
-    work = np.max(np.abs(modes @ pc.f)) / _norm(pc.f)
+    work = max(abs(w) for w in (modes @ pc.f).tolist()) / _norm(pc.f)  # np.max's value, without its dispatch
     if work <= _ORTHOGONAL:
         return "bifurcation"
     return "max" if t.lam > 0 else "min"

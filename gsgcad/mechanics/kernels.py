@@ -547,6 +547,18 @@ def mirror_turns(tw, bu, eu, perm, sgn, asymmetric):
 
 
 @njit(**_JIT)
+def symmetric_mode(m, perm, sgn):
+    """``continuation._symmetry``'s test of a mode m, operation for operation: |mirror(m) − m| <
+    |mirror(m) + m| (mirror(m)[i] = sgn[i]·m[perm[i]])."""
+    mm = np.empty(m.shape[0])
+    for i in range(m.shape[0]):
+        mm[i] = sgn[i] * m[perm[i]]
+    d = mm - m
+    s = mm + m
+    return math.sqrt(np.dot(d, d)) < math.sqrt(np.dot(s, s))
+
+
+@njit(**_JIT)
 def symmetric_ends(tw, au, bu, perm, sgn, rel):
     """``critical._symmetric_states``'s test, operation for operation: both states au and bu are
     mirror-symmetric to `rel` of the larger |tw·u|."""
