@@ -215,13 +215,14 @@ def parse_case(case: dict) -> FrameCase:
     if len(raw) < 2:
         raise InputError("nodes: at least two nodes are needed")
     plain = all(type(xy) is list and len(xy) == 2 and type(xy[0]) in _PLAIN and type(xy[1]) in _PLAIN for xy in raw)
-    if not plain or not np.all(np.isfinite(np.array(raw, dtype=float))):  # node by node, for the message
+    nodes = np.array(raw, dtype=float) if plain else None
+    if nodes is None or not np.all(np.isfinite(nodes)):  # node by node, for the message
         for i, xy in enumerate(raw):
             if not isinstance(xy, list) or len(xy) != 2:
                 raise InputError(f"nodes[{i}]: must be [x, y]")
             for v in xy:
                 _num(v, f"nodes[{i}]")
-    nodes = np.array(raw, dtype=float)
+        nodes = np.array(raw, dtype=float)
     nn = len(nodes)
     conn, props = _elements(case, nn, nodes)
     fixed = _supports(case, nn)
