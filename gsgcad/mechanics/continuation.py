@@ -71,10 +71,15 @@ class Problem:
     refiner(arc, base, t, a, b, s0, project) -> (h, Point, index, refined, split) | NotImplemented:
         an optional compiled equivalent of ``critical._refine_secant``'s loop (it adds its
         factorisations to ``arc.factorizations``); NotImplemented hands it back to Python.
-    stepper(arc, cursor, merge, rules) -> ("step", Point, Tangent) | ("merged", j) | ("failed", converged):
-        an optional compiled equivalent of ``_Tracer._attempts`` (rules: its thresholds, see
-        there); it halves cursor.h and updates cursor.asym as the Python loop does, adds its
-        factorisations to ``arc.factorizations``, and NotImplemented hands the attempt it
+    stepper(arc, cursor, merge, rules, room, switch) -> (rows, got): an optional compiled
+        equivalent of ``_Tracer.run``'s loop while its steps hold no event (rules: the tracer's
+        thresholds and step control, see there): rows, the (s, Point) of up to `room` accepted
+        steps without a critical point, zero-load state or mirror crossing (their Points carry
+        only their state and index), with the cursor moved past them; got, as
+        ``_Tracer._attempts`` returns, for the attempts from there (a step with an event, for
+        the caller), or None if it stopped before attempting (room, or the control passed
+        max_abs). It halves cursor.h and updates cursor.asym as the Python loop does, adds its
+        factorisations to ``arc.factorizations``, and got NotImplemented hands the attempt it
         stopped at back to the Python loop (as it does when ``corrector`` is not the model's
         own: the compiled loops run that one's iteration).
     zero_loader(arc, base, t, h, end) -> (h, Point) | NotImplemented: an optional compiled
@@ -360,7 +365,8 @@ class _Tracer:
         # the step refusals' thresholds (the compiled stepper gets them too)
         self.rules = dict(cos_max=float(np.cos(o["max_angle"])), cos_slack=_COS_SLACK, min_step=o["min_step"],
                           big_first=_REJECT * o["predictor_error"], multiple_h=_MULTIPLE * o["step"],
-                          asymmetric=_ASYMMETRIC)
+                          asymmetric=_ASYMMETRIC, control=problem.control, max_abs=max_abs,
+                          predictor_error=o["predictor_error"], target_iter=o["target_iter"], max_step=o["max_step"])
 
     def leave(self, p: Point, modes: np.ndarray, arrival: Tangent, h: float) -> tuple[Point, Tangent, Tangent, float] | None:
         """Leave bifurcation p onto its other branch, the way a real structure goes.
@@ -466,7 +472,15 @@ class _Tracer:
                 return "ok", "", None
             if steps >= o["max_steps"]:
                 return "max_steps", f"stopped after {steps} steps at {_where(pb, cur.p)}", None
-            got = pb.stepper(arc, cur, merge, self.rules) if pb.stepper is not None else NotImplemented
+            got = NotImplemented
+            if pb.stepper is not None:  # compiled: the steps without events recorded on the way
+                rows, got = pb.stepper(arc, cur, merge, self.rules, o["max_steps"] - steps, switch)
+                for s, p in rows:
+                    trail.add(s, cur.branch, p)
+                steps += len(rows)
+                self.steps += len(rows)
+                if got is None:
+                    continue
             if got is NotImplemented:
                 got = self._attempts(cur, merge)
             if got[0] == "merged":

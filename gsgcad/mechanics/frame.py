@@ -22,13 +22,14 @@ from gsgcad.mechanics.continuation import Problem, TraceResult, trace
 from gsgcad.mechanics.corotational import beam, pressure
 from gsgcad.mechanics.critical import _BRACKET_ITER, _MAX_REFINE, _SECANT_REL, SymmetricPart
 from gsgcad.mechanics.kernels import (CONVERGED, CONVERGED_UNTRUSTED, FAILED, FALLBACK, MERGED, SPLIT, STEP,
-                                      STEP_FALLBACK, UNTRUSTED, assemble_band, assemble_follower, correct_band,
-                                      cuthill_mckee, ldl_band, refine_band, step_band, zero_load_band)
+                                      STEP_FAILED, STEP_FALLBACK, UNTRUSTED, assemble_band, assemble_follower,
+                                      correct_band, cuthill_mckee, ldl_band, refine_band, steps_band, zero_load_band)
 from gsgcad.mechanics.linalg import _GROWTH, Band, Factor, SymBand, _band_lu, _general_band, band_layout, ldl_factor
 from gsgcad.mechanics.symmetry import mirror_map
 
 _FOLDED = 0.5 * np.pi  # rad: local element rotation beyond which a state is refused
 _DENSE_MAX = 150  # free dofs up to which dense LAPACK beats sparse SuperLU (measured on 2 cores)
+_ROWS = 64  # steps the compiled step loop records per call at most
 
 
 def load_case(path: str) -> dict:
@@ -293,11 +294,12 @@ class FrameModel:
             return NotImplemented
         return h, self._point(out, project is None), (na, nb), refined, code == SPLIT
 
-    def _step_compiled(self, arc, cur, merge, rules):
-        """continuation._Tracer._attempts in one compiled call (kernels.step_band); NotImplemented if
-        the problem's corrector is not this model's (the Python loop then calls that one)."""
+    def _step_compiled(self, arc, cur, merge, rules, room, switch):
+        """continuation._Tracer.run's steps without events and the attempts after them in one
+        compiled call (kernels.steps_band; Problem.stepper); NotImplemented if the problem's
+        corrector is not this model's (the Python loop then calls that one)."""
         if arc.p.corrector != self._correct_compiled:
-            return NotImplemented
+            return (), NotImplemented
         mirror_test = cur.branch != 0 and self._mirror is not None
         perm, sgn = self._mirror_arrays if mirror_test else (self._no_perm, self._no_sgn)
         key = self._step_for
@@ -315,18 +317,30 @@ class FrameModel:
         else:
             targets = self._targets_for[1]
         p, t = cur.p, cur.t
-        code, j, h, asym, facts, out, tu, tlam = step_band(
+        code, j, h, asym, facts, out, tu, tlam, k, ru, rlam, rneg, rlogdet, rsign, rs, last, cu, cl, s = steps_band(
             *self._band_args, p.u, float(p.lam), p.neg, t.u, float(t.lam), float(cur.h), float(cur.asym), *key[3],
-            mirror_test, perm, sgn, *targets)
-        cur.h, cur.asym = h, asym
+            mirror_test, perm, sgn, *targets, float(cur.s), int(rules["control"]), float(rules["max_abs"]),
+            int(min(room, _ROWS)), bool(switch and mirror_test), float(rules["predictor_error"]),
+            int(rules["target_iter"]), float(rules["max_step"]))
         arc.factorizations += facts
+        # the recorded steps' states: only their index is read (Factor without solves), but the
+        # last one's, the cursor's point, is the full converged point
+        rows = [(float(rs[i]), Point(ru[i], float(rlam[i]), Factor(None, float(rlogdet[i]), False, float(rsign[i]),
+                                                                   negative=int(rneg[i])), self.f_dead))
+                for i in range(k - 1)]
+        if k:
+            rows.append((float(rs[k - 1]), self._point(last, True)))
+            cur.p, cur.t, cur.s = rows[-1][1], Tangent(cu, float(cl)), float(s)
+        cur.h, cur.asym = h, asym
         if code == STEP:
-            return "step", self._point(out, True), Tangent(tu, float(tlam))
+            return rows, ("step", self._point(out, True), Tangent(tu, float(tlam)))
         if code == MERGED:
-            return "merged", merge[j][0]
+            return rows, ("merged", merge[j][0])
         if code == STEP_FALLBACK:
-            return NotImplemented  # an untrusted factor: the Python loop redoes this attempt
-        return "failed", out[0] != FAILED
+            return rows, NotImplemented  # an untrusted factor: the Python loop redoes this attempt
+        if code == STEP_FAILED:
+            return rows, ("failed", out[0] != FAILED)
+        return rows, None  # room used up, or the control passed max_abs
 
     def _zero_load_compiled(self, arc, base, t, h, end):
         """critical.zero_load's search in one compiled call (kernels.zero_load_band); NotImplemented

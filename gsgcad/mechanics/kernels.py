@@ -690,6 +690,59 @@ def cuthill_mckee(ind, ptr, degree, inds):
     return order[::-1].copy()
 
 
+@njit(**_JIT)
+def steps_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead, growth,
+               pu, plam, pneg, tu, tlam, h, asym, w2, c2, tw, tol, max_iter, floor, no_perm, no_sgn,
+               cos_max, cos_slack, min_step, big_first, multiple_h, asymmetric, mirror_test, perm, sgn, target_u,
+               target_lam, s, control, max_abs, room, mirror_event, predictor_error, target_iter, max_step):
+    """``continuation._Tracer.run``'s loop for a frame with dead loads only, as long as its steps
+    hold no event: ``step_band``'s attempts from the cursor (pu, plam, pneg; tu, tlam; h, asym; s
+    its arc length), and while an accepted step changes no index, keeps the sign of λ (s > 0)
+    and, if mirror_event, does not turn its asymmetry over (``mirror_turns``: what
+    ``_Tracer._events`` tests), the step recorded and the next one sized as the Python loop
+    sizes it (predictor_error, target_iter, max_step), until |u[control]| reaches max_abs or
+    `room` steps are recorded. Returns (step_band's result for the last attempts, the number k
+    of steps recorded, their states (k, n), λ, negative pivots, log|det|, sign det and arc
+    lengths, the last recorded step's correct_band result, the cursor's tangent and s); the
+    last attempts' code STEP means an accepted step with an event, which the caller handles,
+    and -1 that the loop stopped before any attempt (room or max_abs)."""
+    n = pu.shape[0]
+    rows_u = np.empty((room, n))
+    rows_lam = np.empty(room)
+    rows_neg = np.empty(room, dtype=np.int64)
+    rows_logdet = np.empty(room)
+    rows_sign = np.empty(room)
+    rows_s = np.empty(room)
+    last = correct_band(d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead, growth, pu, plam, tu,
+                        tlam, h, pu, plam, w2, c2, tw, tol, 0, floor, no_perm, no_sgn)  # none yet (no iteration)
+    facts = 0
+    k = 0
+    while True:
+        code, j, h, asym, f, out, su, sl = step_band(
+            d0, L0, EA, EI, edofs, kl, spring_dof, spring_k, folded, f_dead, growth, pu, plam, pneg, tu, tlam, h,
+            asym, w2, c2, tw, tol, max_iter, floor, no_perm, no_sgn, cos_max, cos_slack, min_step, big_first,
+            multiple_h, asymmetric, mirror_test, perm, sgn, target_u, target_lam)
+        facts += f
+        if code != STEP:
+            break
+        qu, qlam, qneg = out[1], out[2], out[4]
+        if qneg != pneg or (s > 0 and qlam * plam <= 0 and qlam != plam) or \
+                (mirror_event and mirror_turns(tw, pu, qu, perm, sgn, asymmetric)):
+            break  # an event: the caller's
+        rows_u[k] = qu
+        rows_lam[k], rows_neg[k], rows_logdet[k], rows_sign[k], rows_s[k] = qlam, qneg, out[5], out[6], s + h
+        k += 1
+        last = out
+        grow = min(max(math.sqrt(predictor_error / max(out[8], 1e-300)), 0.5), 2.0)
+        grow = min(grow, 1.0) if out[7] > target_iter else grow
+        pu, plam, pneg, tu, tlam, s, h = qu, qlam, qneg, su, sl, s + h, min(h * grow, max_step)
+        if abs(pu[control]) >= max_abs or k == room:
+            code = -1
+            break
+    return (code, j, h, asym, facts, out, su, sl, k, rows_u[:k], rows_lam[:k], rows_neg[:k], rows_logdet[:k],
+            rows_sign[:k], rows_s[:k], last, tu, tlam, s)
+
+
 REFINED, SPLIT, FALLBACK = 0, 1, 2
 
 
