@@ -70,7 +70,7 @@ def _numbering(case: FrameCase) -> np.ndarray:
     ind = (keys % nn).astype(np.int32)
     degree = np.diff(indptr).astype(np.int32)
     rows = keys // nn
-    degree[rows[ind == rows]] += 1  # scipy counts a node's own entry twice (there is none: no element joins a node to itself)
+    degree[rows[ind == rows]] += 1  # scipy counts a node's own entry twice (none: no element joins a node to itself)
     order = cuthill_mckee(ind, indptr, degree, np.argsort(degree).astype(np.int32))
     dof = -np.ones((nn, 3), dtype=int)
     free = ~case.fixed[order]
@@ -309,13 +309,10 @@ class FrameModel:
                 arc.w2, float(arc.c2), arc.tw, float(arc.tol), int(arc.max_iter), _FLOOR, self._no_perm,
                 self._no_sgn, rules["cos_max"], rules["cos_slack"], float(rules["min_step"]),
                 float(rules["big_first"]), float(rules["multiple_h"]), rules["asymmetric"]))
-        if not merge:
-            targets = self._no_targets
-        elif self._targets_for is None or self._targets_for[0] is not merge:  # one list per run
-            self._targets_for = (merge, (np.array([x.u for _, x in merge]), np.array([x.lam for _, x in merge], dtype=float)))
-            targets = self._targets_for[1]
-        else:
-            targets = self._targets_for[1]
+        if merge and (self._targets_for is None or self._targets_for[0] is not merge):  # one list per run
+            self._targets_for = (merge, (np.array([x.u for _, x in merge]),
+                                         np.array([x.lam for _, x in merge], dtype=float)))
+        targets = self._targets_for[1] if merge else self._no_targets
         p, t = cur.p, cur.t
         code, j, h, asym, facts, out, tu, tlam, k, ru, rlam, rneg, rlogdet, rsign, rs, last, cu, cl, s = steps_band(
             *self._band_args, p.u, float(p.lam), p.neg, t.u, float(t.lam), float(cur.h), float(cur.asym), *key[3],
