@@ -17,17 +17,21 @@ Accuracy: each path is also run at half the resolution (and a quarter, when that
 three resolutions the convergence order of each metric is measured; with two, p = 1 is assumed
 (what the slow metrics show: on the paper template over resolutions 8, 4, 2 the measured orders
 are 2.7 for the opening force, but 0.97 for F_min, 0.71 for the opening pressure, 0.95 for the
-closing pressure and 0.93 for the finger opening; over 4, 2, 1 F_min's was 0.55). The change
+closing pressure and 0.93 for the finger opening; over 4, 2, 1 F_min's was 0.55; the opening
+pressure's 0.71 was partly the coarse read below: read as now, 1.2 over 4, 2, 1). The change
 between the two finest, divided by 2^p - 1 and relative to the metric (F_min: to F_open), is the
 metric's entry in `rel_error_by_metric`; `estimated_rel_error` is their maximum. What is slow is
 the chamber's re-entrant corner where the dome's chamber-side skin meets the wall (its stresses are
-singular): a mesh graded towards it (`grading`) moves F_min, the pressures and the finger opening
-towards the uniform meshes' extrapolation (paper template, resolution 4 graded as 2: F_min −0.0908 N
-against −0.0852 uniform at 4, −0.0884 at 8, −0.0918 extrapolated), but its own changes over 1, 2, 4
-do not shrink yet (a second slow part, not traced; the contact patch under a 1 mm indenter spans
-few elements), so it is not the default. The axisymmetric model cannot show the
-non-axisymmetric bifurcations of thin caps (the shell level checks those), and the metrics are
-read off a sampled path (limit points refined by a parabola).
+singular; on the paper template the gap between skin and wall is 28°, nearly a crack, so ~h^1 is
+what uniform refinement can give). A mesh graded towards it (`grading`) fixes the opening pressure
+but not the metrics of the open state (paper template, grading 3 over 4, 2, 1, 3300 s: orders 1.3
+for the opening pressure, error 0.16 %, but 0.5 for F_min and the closing pressure, whose changes
+grow: F_min −0.0870, −0.0889, −0.0916 N, closing pressure −0.2586, −0.2633, −0.2685 kPa); the
+contact is not it (the closing pressure has none), so it is not the default. The axisymmetric
+model cannot show the non-axisymmetric bifurcations of thin caps (the shell level checks those).
+The metrics are read off the sampled paths by a parabola through three samples; the pressure
+path's steps shrink to 1/16 of the largest across each extremum of the pressure (`watch` of
+`follow_arclength`), without which its coarse samples put the opening pressure 0.16 % high.
 """
 
 from __future__ import annotations
@@ -200,22 +204,22 @@ def pressure_path(model: PalmModel, max_displacement: float, closing: bool = Tru
         return low < len(p) - 1 and p[-1] > p[low] + RISE * (p[top] - p[low])
 
     path = follow_arclength(items, model.field, start, load, model.free(), max_displacement / STEPS,
-                            record, done, "pressure path", max_change=PRESSURE_CHANGE)
-    return {"d_mm": path.column("d"), "p_kPa": 1000 * path.column("p"), "elements": model.palm.mesh.ncells}
+                            record, done, "pressure path", max_change=PRESSURE_CHANGE, watch=lambda lam: lam)
+    return {"d_mm": path.column("d"), "p_kPa": 1000 * path.column("p"), "s_mm": np.array(path.s),
+            "elements": model.palm.mesh.ncells}
 
 
-def _closing_pressure(p: np.ndarray) -> float | None:
+def _closing_pressure(p: np.ndarray, s: np.ndarray) -> float | None:
     """The minimum of the pressure path's first negative lobe past its maximum (kPa), refined by a
-    parabola over the samples (in their order: past the snap the path folds back in d, so d is no
-    abscissa), when the path comes back up to zero after it (a vacuum must snap the open palm back);
-    None for a palm that does not stay open."""
+    parabola over the samples against the path's arc length `s` (past the snap the path folds back
+    in d, so d is no abscissa), when the path comes back up to zero after it (a vacuum must snap the
+    open palm back); None for a palm that does not stay open."""
     lobe = first_lobe(p, int(np.argmax(p)))
     if lobe is None or not lobe[1]:
         return None
     low = lobe[0]
-    a, b, c = p[low - 1: low + 2]
-    curv = a - 2 * b + c
-    return float(b - (c - a) ** 2 / (8 * curv)) if curv > 0 else float(b)
+    c = np.polyfit(s[low - 1: low + 2] - s[low], p[low - 1: low + 2], 2)
+    return float(c[2] - c[1] ** 2 / (4 * c[0])) if c[0] > 0 else float(p[low])
 
 
 def _run(spec, law, resolution, radius, max_displacement, rim, grading) -> dict:
@@ -243,7 +247,7 @@ def _run(spec, law, resolution, radius, max_displacement, rim, grading) -> dict:
     low = [c for c in answer["limit_points"] if c["kind"] == "min"]
     m["F_min_N"] = low[0]["load_factor"] if low else None
     m["opening_pressure_kPa"] = pressure_metrics(answer_p)["opening_pressure_kPa"]
-    m["closing_pressure_kPa"] = None if "closing_failed" in pres else _closing_pressure(pres["p_kPa"])
+    m["closing_pressure_kPa"] = None if "closing_failed" in pres else _closing_pressure(pres["p_kPa"], pres["s_mm"])
     return {"metrics": m, "centre": centre, "pressure": pres, "wall_time_s": time.perf_counter() - t0}
 
 

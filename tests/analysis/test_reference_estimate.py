@@ -16,7 +16,8 @@ def _fake_run(order: float, failing: int | None = None):
              "opening_pressure_kPa": 2.0 + 0.8 * h**order, "finger_opening_deg": 45.0 + 5.0 * h**order,
              "closing_pressure_kPa": -0.3 + 0.1 * h**order}
         path = {"d_mm": [0.0, 1.0], "F_N": [0.0, 1.0], "stroke_mm": [0.0, 1.0], "elements": 10 * resolution}
-        return {"metrics": m, "centre": path, "pressure": {"d_mm": [0.0], "p_kPa": [0.0]}, "wall_time_s": 0.1}
+        return {"metrics": m, "centre": path, "pressure": {"d_mm": [0.0], "p_kPa": [0.0], "s_mm": [0.0]},
+                "wall_time_s": 0.1}
     return run
 
 
@@ -44,16 +45,18 @@ def test_a_failing_half_resolution_is_no_answer(monkeypatch, templates):
 
 
 def test_closing_pressure_is_the_refined_minimum_past_the_opening_pressure():
-    # a path rising to 2 kPa, falling through a parabolic trough of -0.5 kPa between samples, and
-    # back through zero; one that stays below zero, or never dips below it, has no closing pressure
+    # a path rising to 2 kPa, falling through a parabolic trough of -0.5 kPa (in arc length) between
+    # unevenly spaced samples, and back through zero; one that stays below zero, or never dips below
+    # it, has no closing pressure
     import numpy as np
 
-    s = np.arange(-3, 4) + 0.3
-    trough = -0.5 + 0.2 * s**2
+    s = np.array([-3.0, -1.5, -0.4, 0.1, 1.6, 3.0, 3.5])
+    trough = -0.5 + 0.2 * (s - 0.3) ** 2
     p = np.concatenate([[0.0, 1.0, 2.0, 1.0], trough])
-    assert reference._closing_pressure(p) == pytest.approx(-0.5, abs=1e-12)
-    assert reference._closing_pressure(p[:-2]) is None
-    assert reference._closing_pressure(np.concatenate([[0.0, 2.0, 1.0], trough + 0.6])) is None
+    arc = np.concatenate([[-9.0, -7.0, -5.0, -4.0], s])
+    assert reference._closing_pressure(p, arc) == pytest.approx(-0.5, abs=1e-12)
+    assert reference._closing_pressure(p[:-2], arc[:-2]) is None
+    assert reference._closing_pressure(np.concatenate([[0.0, 2.0, 1.0], trough + 0.6]), arc[1:]) is None
 
 
 def test_a_pressure_path_that_cannot_reach_the_closing_pressure_keeps_the_opening_one(monkeypatch, templates):
@@ -61,7 +64,7 @@ def test_a_pressure_path_that_cannot_reach_the_closing_pressure_keeps_the_openin
 
     d = np.linspace(0.0, 10.0, 41)
     centre = {"d_mm": d, "F_N": np.sin(d), "stroke_mm": d, "rim_rot": 0.1 * d, "elements": 1}
-    short = {"d_mm": d[:9], "p_kPa": 2.0 * np.sin(d[:9]), "elements": 1}
+    short = {"d_mm": d[:9], "p_kPa": 2.0 * np.sin(d[:9]), "s_mm": d[:9], "elements": 1}
     asked = []
 
     def pressure(model, reach, closing=True):
