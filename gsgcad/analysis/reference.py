@@ -24,9 +24,10 @@ metric's entry in `rel_error_by_metric`; `estimated_rel_error` is their maximum.
 the chamber's re-entrant corner where the dome's chamber-side skin meets the wall (its stresses are
 singular; on the paper template the gap between skin and wall is 28°, nearly a crack, so ~h^1 is
 what uniform refinement can give). A mesh graded towards it (`grading`) fixes the opening pressure
-but not the metrics of the open state (paper template, grading 3 over 4, 2, 1, 3300 s: orders 1.3
-for the opening pressure, error 0.16 %, but 0.5 for F_min and the closing pressure, whose changes
-grow: F_min −0.0870, −0.0889, −0.0916 N, closing pressure −0.2586, −0.2633, −0.2685 kPa); the
+but not the metrics of the open state (paper template, grading 3 over 4, 2, 1: the opening pressure
+1.8040, 1.7952, 1.7927 kPa, order 1.8, error 0.05 %; the closing pressure −0.2623, −0.2663,
+−0.2694 kPa, order 0.4; graded through the whole thickness, as before the grading blended into
+equal layers, F_min went −0.0870, −0.0889, −0.0916 N, its changes growing, in 3300 s); the
 contact is not it (the closing pressure has none), so it is not the default. The axisymmetric
 model cannot show the non-axisymmetric bifurcations of thin caps (the shell level checks those).
 The metrics are read off the sampled paths by a parabola through three samples; the pressure

@@ -97,7 +97,8 @@ def palm_mesh(spec: GripperSpec, resolution: int = 2, rim: Rim = "wall", grading
     `grading` > 1 grades the mesh radically towards the re-entrant corner where the dome's chamber-
     side skin meets the rim wall (stresses there are singular, which slows uniform refinement):
     within a wall thickness of it along the meridian and up the wall, across the wall, and towards
-    both skins through the thickness (`_ends`).
+    both skins through the thickness (`_ends`), the last two blending into equal layers a wall
+    thickness away from the corner.
 
     `rim`: "wall" meshes the rim wall too and clamps its top (the gripper: bonded to the cap);
     "clamped" and "roller" mesh the dome alone, its end face clamped, or its mid-surface rim point
@@ -118,7 +119,12 @@ def palm_mesh(spec: GripperSpec, resolution: int = 2, rim: Rim = "wall", grading
     xi = _quadratic(_ends(length, n_s, grading, "end", t) / length)[:, None]
     eta = _quadratic(_ends(t, n_t, grading, "both", t / 2))
     n_s, n_t = (len(xi) - 1) // 2, (len(eta) - 1) // 2
-    rad = R - t / 2 + eta[None, :]
+    # The through-thickness grading blends into equal layers within a wall thickness of the corner:
+    # graded along the whole meridian it would leave slivers under both skins, which slowed the
+    # opening pressure's convergence (order 1.3 against 1.8 blended, grading 3 over 4, 2, 1).
+    near = np.clip(1 - length * (1 - xi) / t, 0.0, 1.0)
+    even = _quadratic(np.linspace(0.0, t, n_t + 1))
+    rad = R - t / 2 + even + near * (eta - even)
     phi = xi * np.arcsin(a / rad)
     dome = np.stack([rad * np.sin(phi), zc + rad * np.cos(phi)], axis=-1)
     dome[-1, :, 0] = a
@@ -129,6 +135,10 @@ def palm_mesh(spec: GripperSpec, resolution: int = 2, rim: Rim = "wall", grading
     r_w = w.r_in + _quadratic(_ends(w.r_out - w.r_in, n_w, grading, "start", t))
     z_w = np.concatenate([z_join, z_join[-1] + _quadratic(_ends(w.z_top - z_join[-1], n_z, grading, "start", t))[1:]])
     wall = np.stack(np.meshgrid(r_w, z_w, indexing="ij"), axis=-1)
+    # likewise across the wall: graded near the corner, equal columns a wall thickness above it
+    near = np.clip(1 - (z_w - z_join[-1]) / t, 0.0, 1.0)[None, :]
+    even = w.r_in + _quadratic(np.linspace(0.0, w.r_out - w.r_in, (len(r_w) - 1) // 2 + 1))
+    wall[:, :, 0] = even[:, None] + near * (r_w - even)[:, None]
 
     nd = dome.shape[0] * dome.shape[1]
     dome_idx = np.arange(nd).reshape(dome.shape[:2])

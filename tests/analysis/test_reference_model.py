@@ -59,6 +59,18 @@ def test_a_graded_mesh_refines_the_corner_as_size_to_the_grading(templates):
     assert graded[1] < uniform[1] / 4
 
 
+def test_a_graded_mesh_is_graded_near_the_corner_only(templates):
+    """Away from the corner the grading's extra layers are equal (no slivers under the skins):
+    through the thickness on the axis, and across the wall at the cap."""
+    spec = templates["gsg_paper"]
+    pm = palm_mesh(spec, 2, grading=3.0)
+    on_axis = np.diff(np.sort(pm.mesh.points[pm.axis, AXIAL]))
+    at_cap = np.diff(np.sort(pm.mesh.points[pm.clamped, RADIAL]))
+    assert len(on_axis) > 4 and np.allclose(on_axis, on_axis[0])
+    assert np.allclose(at_cap, at_cap[0])
+    assert _corner_element(spec, 2, 3.0) < 0.1 * _corner_element(spec, 2, 1.0)
+
+
 def test_yeoh_derivatives_match_finite_differences():
     law = Hyperelastic(0.1536, 0.0016, 0.0007, 15.0)
     umat = YeohIsochoric(law)
