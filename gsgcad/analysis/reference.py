@@ -18,7 +18,7 @@ three resolutions the convergence order of each metric is measured; with two, p 
 (what the slow metrics show: on the paper template over resolutions 8, 4, 2 the measured orders
 are 2.7 for the opening force, but 0.97 for F_min, 0.71 for the opening pressure, 0.95 for the
 closing pressure and 0.93 for the finger opening; over 4, 2, 1 F_min's was 0.55; the opening
-pressure's 0.71 was partly the coarse read below: read as now, 1.2 over 4, 2, 1). The change
+pressure's 0.71 is partly the coarse read below: read finely, 1.2 over 4, 2, 1). The change
 between the two finest, divided by 2^p - 1 and relative to the metric (F_min: to F_open), is the
 metric's entry in `rel_error_by_metric`; `estimated_rel_error` is their maximum. What is slow is
 the chamber's re-entrant corner where the dome's chamber-side skin meets the wall (its stresses are
@@ -31,8 +31,10 @@ equal layers, F_min went −0.0870, −0.0889, −0.0916 N, its changes growing,
 contact is not it (the closing pressure has none), so it is not the default. The axisymmetric
 model cannot show the non-axisymmetric bifurcations of thin caps (the shell level checks those).
 The metrics are read off the sampled paths by a parabola through three samples; the pressure
-path's steps shrink to 1/16 of the largest across each extremum of the pressure (`watch` of
-`follow_arclength`), without which its coarse samples put the opening pressure 0.16 % high.
+path's samples are coarse across its opening peak, which puts the opening pressure about 0.15 %
+high (uniform 1, 2, 4: 1.8416, 1.8164, 1.8055 kPa against 1.8385, 1.8135, 1.8028 with the steps
+shrunk to 1/16 across each extremum of the pressure, which also gives the numbers above; that step
+control is not kept: at resolution 8 it lost the fold past the snap, so the closing pressure).
 """
 
 from __future__ import annotations
@@ -205,7 +207,7 @@ def pressure_path(model: PalmModel, max_displacement: float, closing: bool = Tru
         return low < len(p) - 1 and p[-1] > p[low] + RISE * (p[top] - p[low])
 
     path = follow_arclength(items, model.field, start, load, model.free(), max_displacement / STEPS,
-                            record, done, "pressure path", max_change=PRESSURE_CHANGE, watch=lambda lam: lam)
+                            record, done, "pressure path", max_change=PRESSURE_CHANGE)
     return {"d_mm": path.column("d"), "p_kPa": 1000 * path.column("p"), "s_mm": np.array(path.s),
             "elements": model.palm.mesh.ncells}
 

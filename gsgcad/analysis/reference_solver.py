@@ -29,7 +29,6 @@ MIN_STEP_FRACTION = 1e-4  # of the largest step: below it the path is declared s
 MAX_STEPS = 600           # accepted steps of one arc-length path
 BACKTRACK = 4             # halvings of a Newton step that raises the residual
 MAX_TURN = np.radians(20)  # largest angle between successive arc-length secants
-LIMIT_STEP = 1 / 16       # of the largest step: the step length across an extremum of a watched quantity
 
 
 class _NoConvergence(Exception):
@@ -263,27 +262,9 @@ def follow(items, field, control: Control, s_max: float, step: float,
     return path
 
 
-def _vertex_ahead(s: list[float], q: list[float]) -> float | None:
-    """Arc length from the last of three samples (s, q) to the vertex of the parabola through them,
-    if it lies ahead (the quantity is about to turn); else None."""
-    if len(q) < 3:
-        return None
-    c = np.polyfit(np.array(s[-3:]) - s[-1], q[-3:], 2)
-    if c[0] == 0:
-        return None
-    ahead = -c[1] / (2 * c[0])
-    return float(ahead) if ahead > 0 else None
-
-
-def _turns(q: list[float], q_new: float) -> bool:
-    """Whether q_new reverses the last change of q (an extremum was stepped over)."""
-    return len(q) >= 2 and (q[-1] - q[-2]) * (q_new - q[-1]) < 0
-
-
 def follow_arclength(items, field, start: Control, param: Parameter, free: np.ndarray, step: float,
                      measure: Callable[[float], dict], done: Callable[[Path], bool], where: str,
-                     max_change: float | None = None, secant: Secant | None = None,
-                     watch: Callable[[float], float] | None = None) -> Path:
+                     max_change: float | None = None, secant: Secant | None = None) -> Path:
     """Trace a path of `param` by pseudo-arc-length continuation in displacement space, `free`
     (all unknown dofs but λ's own) and λ unknown. It starts with `start` up to s = step/4, for a
     direction; then each step lies on the plane normal to the last secant and its length (norm of
@@ -294,10 +275,7 @@ def follow_arclength(items, field, start: Control, param: Parameter, free: np.nd
     resolved by several samples instead of stepped over. `secant`: go on from the current field
     (first brought to equilibrium at its λ) in the direction from a given earlier state, with no
     start steps: for a path that continues another where `start`'s control could not move on
-    (a snap-back in the controlled dof). `watch(λ)`: a quantity of the current state (the load, a
-    reaction) whose extrema are the path's metrics: the steps shrink to LIMIT_STEP of the largest
-    across each (approaching the vertex the last three samples predict, halving a step that
-    overshoots one), so the parabola that reads an extremum off the samples spans short steps."""
+    (a snap-back in the controlled dof)."""
     states = []
 
     def record(lam):
@@ -323,15 +301,9 @@ def follow_arclength(items, field, start: Control, param: Parameter, free: np.nd
     ds = seg
     s = path.s[-1]
     lam_top = abs(lam)
-    ds_limit = LIMIT_STEP * ds_max
-    watched = [] if watch is None else [watch(lam)]
-    at = [s]                          # arc length of the watched samples
     while not done(path):
         if len(path.s) > MAX_STEPS:
             raise AnalysisError(f"{where}: no end after {MAX_STEPS} steps")
-        ahead = _vertex_ahead(at, watched)
-        if ahead is not None and ahead < ds:
-            ds = max(ds_limit, min(ds, ahead / 2))
         ckpt = _checkpoint(items)
         k = ds / seg
         _set_values(field, x_now + k * (x_now - x_prev))
@@ -352,10 +324,6 @@ def follow_arclength(items, field, start: Control, param: Parameter, free: np.nd
                 reason = "the path turns too sharply"
             elif max_change is not None and abs(lam_try - lam) > max_change * lam_top:
                 reason = "the path parameter jumps"
-            elif watch is not None:
-                q_try = watch(lam_try)
-                if ds > 2 * ds_limit and _turns(watched, q_try):
-                    reason = "an extremum was stepped over"
         if reason is not None:
             _restore(items, ckpt)
             _set_values(field, x_now)
@@ -371,9 +339,6 @@ def follow_arclength(items, field, start: Control, param: Parameter, free: np.nd
         s += seg
         path.s.append(s)
         path.records.append(measure(lam))
-        if watch is not None:
-            watched.append(q_try)
-            at.append(s)
         if iters <= 4:
             ds = min(ds * GROW, ds_max)
     return path
