@@ -12,7 +12,7 @@ this process.
 The worst error of each level at its finest resolution, over the hard geometries and the held-out
 ones (geometries no constant of a level was fitted on: the other templates), is that level's
 model-form error, which `analyze_palm` adds to its Richardson estimate (`level_errors.json`).
-Reference results are reused from `store` (docs/bench/reference) when computed under the same palm,
+Reference results are reused from `store` (docs/reference) when computed under the same palm,
 law, resolution, indenter and felupe version (`reference_store`); otherwise felupe runs and the
 result is stored.
 """
@@ -39,7 +39,8 @@ REFERENCE_INDENTER_MM = 1.0  # the reduced levels load the apex by a point: comp
 # from 4 to 8 (near_border, gsg_paper, thick_deep), so at 8 it is still about that far off.
 REFERENCE_RESOLUTIONS = (8, 4)
 BENCH_RESOLUTIONS = {"arch": (8, 16, 32, 64), "shell": (8, 16, 32, 64)}
-STORE = Path(__file__).resolve().parents[2] / "docs" / "bench" / "reference"
+# not inside the bench's own output folder (docs/bench), which `bench -o DIR --force` replaces whole
+STORE = Path(__file__).resolve().parents[2] / "docs" / "reference"
 
 
 def hard_cases(base: GripperSpec) -> dict[str, GripperSpec]:
