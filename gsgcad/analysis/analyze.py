@@ -31,10 +31,9 @@ def analyze(spec: GripperSpec, level: str | None = None, tolerance: float | None
     out = {"name": spec.name}
     out.update({k: run.metrics.get(k) for k in METRIC_KEYS})
     out["model"] = model
-    # the shell's own resolution where it answered, else the shell at the arch's (its cos(n theta)
-    # check is the shell's: the arch has no hoop direction)
-    out["asymmetric_onset"] = asymmetric_onset(spec, run.resolution if run.level == "shell" else 32,
-                                               pressure="opening_pressure_kPa" in run.metrics)
+    # the cos(n theta) check is the shell's (the arch has no hoop direction): None at the arch level
+    out["asymmetric_onset"] = (asymmetric_onset(spec, run.resolution, pressure="opening_pressure_kPa" in run.metrics)
+                               if run.level == "shell" else None)
     grasps = grasp_objects(spec, run)
     if grasps is None:
         why = ("the palm does not stay open (not bistable): nothing to grasp from" if not run.metrics["bistable"]
