@@ -18,18 +18,25 @@ def value_text(x, unit: str = "") -> str:
     return f"{x:.4g} {unit}".strip()
 
 
+def onset_lines(result: dict) -> list[str]:
+    """A sentence per path on which the shell finds the palm bifurcating before its maximum."""
+    out = []
+    onset = result.get("asymmetric_onset") or {}
+    for path, label, unit in (("point", "opening force", "N"), ("pressure", "opening pressure", "kPa")):
+        o = onset.get(path)
+        if o and o["n"] is not None:
+            out.append(f"uneven opening: cos {o['n']}θ bifurcation at {o['load']:.4g} {unit}, "
+                       f"{o['fraction_of_opening']:.1%} of the axisymmetric {label} (shell check; "
+                       f"a real palm starts to open unevenly there)")
+    return out
+
+
 def analysis_summary(result: dict) -> str:
     lines = [f"{result['name']}"]
     for key, label, unit in ROWS:
         if key in result:
             lines.append(f"  {label:<20}{value_text(result[key]):>10} {unit}")
-    onset = result.get("asymmetric_onset")
-    for path, label, unit in (("point", "opening force", "N"), ("pressure", "opening pressure", "kPa")):
-        o = (onset or {}).get(path)
-        if o and o["n"] is not None:
-            lines.append(f"  uneven opening: cos {o['n']}θ bifurcation at {o['load']:.4g} {unit}, "
-                         f"{o['fraction_of_opening']:.1%} of the axisymmetric {label} (shell check; "
-                         f"a real palm starts to open unevenly there)")
+    lines += [f"  {line}" for line in onset_lines(result)]
     m = result["model"]
     met = "meets" if m["tolerance_met"] else "DOES NOT meet"
     e = lambda x: "unknown" if x is None else f"{x:.2g}"  # noqa: E731

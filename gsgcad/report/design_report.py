@@ -12,7 +12,7 @@ from pathlib import Path
 import yaml
 
 from gsgcad import __version__
-from gsgcad.report.analysis_text import ROWS, value_text
+from gsgcad.report.analysis_text import ROWS, onset_lines, value_text
 from gsgcad.spec import GripperSpec, spec_to_dict
 
 
@@ -28,6 +28,7 @@ def report_markdown(spec: GripperSpec, analysis: dict, manifest: dict, images: d
             f"{'met' if m['tolerance_met'] else '**not met**'}; {m['wall_time_s']:.3g} s.", "",
             "| metric | value |", "|---|---|"]
     out += [f"| {label} | {value_text(analysis.get(key), unit)} |" for key, label, unit in ROWS if key in analysis]
+    out += [""] + [f"{line[0].upper()}{line[1:]}." for line in onset_lines(analysis)]
     out += ["", f"![palm-centre path]({images['path']})", ""]
     if analysis["objects"]:
         out += ["## Grasp", "", "| object | mode | holding N | sideways N | safety factor | feasible | note |",
