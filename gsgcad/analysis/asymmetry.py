@@ -21,7 +21,6 @@ from gsgcad.mechanics import analyze_shell
 from gsgcad.spec import GripperSpec
 
 WAVES = range(2, 9)  # the bench's palms bifurcate into n = 2, 3 or 6 waves
-PATHS = {"point": "opening_force_N", "pressure": "opening_pressure_kPa"}
 
 
 def asymmetric_onset(spec: GripperSpec, resolution: int, pressure: bool = True) -> dict:
@@ -30,7 +29,7 @@ def asymmetric_onset(spec: GripperSpec, resolution: int, pressure: bool = True) 
     axisymmetrically), with the model that found it."""
     t0 = time.perf_counter()
     out = {}
-    for load in PATHS if pressure else ("point",):
+    for load in ("point", "pressure") if pressure else ("point",):
         case = shell_case(spec, resolution, load)
         case["harmonics"] = {"n_min": WAVES.start, "n_max": WAVES.stop - 1, "until": "first_max"}
         answer = analyze_shell(case)

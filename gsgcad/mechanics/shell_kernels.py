@@ -83,8 +83,8 @@ def yeoh_membrane(e_s, e_th, gam, t0, law, sig, tan):
 
 @njit(cache=True)
 def _thickness_stretch(c11, c22, d, law):
-    """(C33, (D C33)^(-1/3)) at u = C33^(1/3) where the energy of `_compressible_sheet` is stationary in C33 (plane stress):
-    Newton on W_u (u rather than C33, so Ī1 = T / (D^(1/3) u) costs no power) from the
+    """(C33, (D C33)^(-1/3)) at u = C33^(1/3) where the energy of `_compressible_sheet` is
+    stationary in C33 (plane stress): Newton on W_u (u rather than C33, so Ī1 = T / (D^(1/3) u) costs no power) from the
     incompressible D^(-1/3). Convergence is quadratic: a step below 1e-8 u leaves ~1e-16."""
     c10, c20, c30, K = law[0], law[1], law[2], law[3]
     d3 = d ** (-1.0 / 3.0)
