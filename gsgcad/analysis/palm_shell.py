@@ -27,6 +27,20 @@ from gsgcad.spec import GripperSpec
 # thick_deep to -2.2 to -3.0 % and the thin dome's finger opening from 6.9 to 8.8-11 % off.
 JUNCTION_BENDING = 0.7
 
+# Where the elements go. Both paths bend the dome hardest near the rim, where it meets the block:
+# the unfused dome's element length runs from (1 + RIM_GRADING) times its mean at the apex to
+# (1 - RIM_GRADING) at the fused point (a cosine map), and the fused stretch, where the thickness
+# ramps up to the block's, gets FUSED_SHARE times its share of the elements by angle. At 16
+# elements, against the same mesh rule at 96, the trough is -1.1, -0.4, -2.3, -0.5, -0.8, -1.0 % of
+# F_open off (gsg_paper, near_border, thin_dome, thick_deep, berry_small, large_50; equal elements
+# and the fused stretch's share by angle: -2.5, -0.9, -9.2, -3.5, -2.2, -2.1 %), the opening
+# pressure +0.2, 0.0, -0.2, +0.2, +0.1, -0.2 % (+0.4, +0.1, +0.7, +0.3, +0.3, 0.0 %), the finger
+# opening +0.2 to +1.6 % (+0.5 to +4.8 %); the closing pressure about as far as before (-1.9 to
+# -2.4 % of the opening pressure; the thin dome's +12 %, a lobe it does not resolve at 16). Grading
+# towards the apex instead, where the point load sits, made every one of them worse.
+RIM_GRADING = 0.5
+FUSED_SHARE = 2
+
 
 def shell_case(spec: GripperSpec, dome_elements: int = 32, load: str = "point", harmonics: int | None = None) -> dict:
     """Shell case (gsgcad.mechanics.shell format) with `dome_elements` elements on the dome and the
@@ -46,8 +60,9 @@ def shell_case(spec: GripperSpec, dome_elements: int = 32, load: str = "point", 
     # block's there.
     corner = max(t / np.cos(m.rim_angle), t_wall)
     phi_f, phi_r = m.fused_angle, m.rim_angle
-    n_fused = min(max(1, round(dome_elements * (phi_r - phi_f) / phi_r)), dome_elements - 1)
-    phi = np.concatenate([np.linspace(0.0, phi_f, dome_elements - n_fused + 1),
+    n_fused = min(max(1, round(FUSED_SHARE * dome_elements * (phi_r - phi_f) / phi_r)), dome_elements - 1)
+    s = np.linspace(0.0, 1.0, dome_elements - n_fused + 1)
+    phi = np.concatenate([phi_f * (s + RIM_GRADING / np.pi * np.sin(np.pi * s)),
                           np.linspace(phi_f, phi_r, n_fused + 1)[1:]])
     r, z = m.dome_point(phi)
     r[-1], z[-1] = m.base_radius, 0.0  # exact rim, as the solid's
@@ -78,8 +93,11 @@ def shell_case(spec: GripperSpec, dome_elements: int = 32, load: str = "point", 
         case["loads"] = {"apex": -1.0}
     elif load == "pressure":
         # the meridian runs outwards from the apex then up the wall: its left is the chamber side,
-        # and chamber pressure pushes away from the chamber, hence negative
-        case["loads"] = {"pressure": -KPA}
+        # and chamber pressure pushes away from the chamber, hence negative. The air presses on the
+        # chamber-side skin, as in the reference: t/2 off the mid-surface, its area and the load
+        # differ by ~t/R = 6 %, but its surface tension |p| t/2 nearly cancels that at the snap
+        # (opening pressure +0.1 to +0.3 % against the mid-surface load)
+        case["loads"] = {"pressure": -KPA, "pressure_on": "skin"}
     else:
         raise ValueError(f"unknown load {load!r}")
     if harmonics:

@@ -42,7 +42,7 @@ def stiffness_band(model: ShellModel, state: np.ndarray, lam: float, n: int) -> 
     their eigenvalues sit at the top of the spectrum and never cross zero.
     """
     _, ke = energy_terms(model.mesh, state, n)
-    _, kp = pressure_terms(model.mesh, state, model.pressure, n)
+    _, kp = pressure_terms(model.mesh, state, model.pressure, n, model.skin)
     kp = 0.5 * (kp + kp.transpose(0, 2, 1))
     ke = ke - lam * kp
     nn = model.nn

@@ -272,11 +272,12 @@ def strains(mesh: Mesh, state: np.ndarray, n: int, c: float, s: float):
     return e, g, h
 
 
-def axisymmetric_terms(mesh: Mesh, state: np.ndarray, p: np.ndarray):
+def axisymmetric_terms(mesh: Mesh, state: np.ndarray, p: np.ndarray, skin: np.ndarray):
     """`energy_terms` and `pressure_terms` at n = 0, compiled (shell_kernels.element_terms: the same
     energy's derivatives written out for the axisymmetric dofs): fe (ne, 6), ke (ne, 6, 6) and the
-    pressure load fp (ne, 6) with its derivative kp (ne, 6, 6); state (nn, 3), p per element (MPa)."""
-    return element_terms(*mesh.kernel_args, np.ascontiguousarray(p, dtype=float), np.ascontiguousarray(state, dtype=float))
+    pressure load fp (ne, 6) with its derivative kp (ne, 6, 6); state (nn, 3), p per element (MPa),
+    skin: the wetted face's offset per element (mm, see `pressure_terms`)."""
+    return element_terms(*mesh.kernel_args, *(np.ascontiguousarray(a, dtype=float) for a in (p, skin, state)))
 
 
 def samples(n: int) -> list[tuple[float, float, float]]:
@@ -326,7 +327,7 @@ def _amplitude_maps(n: int, c: float, s: float, xi: float) -> tuple[np.ndarray, 
     return dx, dxs, dxt
 
 
-def pressure_terms(mesh: Mesh, state: np.ndarray, p: np.ndarray, n: int):
+def pressure_terms(mesh: Mesh, state: np.ndarray, p: np.ndarray, n: int, skin: np.ndarray | None = None):
     """Follower pressure on the current surface: load and its stiffness.
 
     p: pressure per element (MPa), acting along x_s x x_th, i.e. towards the
@@ -334,6 +335,12 @@ def pressure_terms(mesh: Mesh, state: np.ndarray, p: np.ndarray, n: int):
     consistent nodal load f (ne, nd) (n = 0) and dF/dq (ne, nd, nd) for wave
     number n: d(f_ext)/d(amplitudes), integrated exactly (two Gauss points, the
     integrand is quadratic along the element).
+
+    skin (mm per element, default 0): the pressure acts on the face that far from the mid-surface
+    on the side it comes from (a chamber wall's wetted skin). The fluid's volume is then the
+    mid-surface's less skin * area to first order (Steiner), so the load gains -|p| skin dA/dq
+    with the area's second variation as its stiffness: exact at n = 0 with two Gauss points
+    (the integrand is linear there), O(L^2) for n >= 1.
     """
     ne, sel = mesh.t.size, element_dofs(n)
     f = np.zeros((ne, sel.size))
@@ -357,4 +364,22 @@ def pressure_terms(mesh: Mesh, state: np.ndarray, p: np.ndarray, n: int):
                 dxs[0] * rg + dr[:, None] * dxt[1],
             ], 1)
             k += wgt[:, :, None] * np.matmul(dx.T[None], dforce)
+            if skin is not None and np.any(skin):
+                f_a, k_a = _area_terms(rg * np.stack([-dz, 0 * dz, dr], 1), dforce, dxs, dxt)
+                tension = (-0.5 * w * np.abs(p) * skin)[:, None]
+                f += tension * f_a
+                k += tension[:, :, None] * k_a
     return f, k
+
+
+def _area_terms(N: np.ndarray, dN: np.ndarray, dxs: np.ndarray, dxt: np.ndarray):
+    """First and second variation of the area density |x_xi x x_th| on the amplitudes at one point.
+
+    N (ne, 3) = x_xi x x_th, dN (ne, 3, nd) its first variation, dxs and dxt (3, nd) the
+    amplitudes' d(dx)/dxi and d(dx)/dth (the second variation of N is dxs q x dxt q)."""
+    norm = np.linalg.norm(N, axis=1)
+    m = N / norm[:, None]
+    m_dN = np.einsum("ei,eia->ea", m, dN)
+    m_cross = np.einsum("ei,abi->eab", m, np.cross(dxs.T[:, None, :], dxt.T[None, :, :]))
+    hess = (np.einsum("eia,eib->eab", dN, dN) - m_dN[:, :, None] * m_dN[:, None, :]) / norm[:, None, None]
+    return m_dN, hess + m_cross + m_cross.transpose(0, 2, 1)

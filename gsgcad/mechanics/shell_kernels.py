@@ -179,11 +179,30 @@ def scratch():
 
 
 @njit(cache=True)
-def element(el, r0, z0, L0, R0, phi0, cmat, t, yeoh, p, st, fe, ke, fp, kp, wk):
+def _pull_back(gy, H, AC, HA, w, f, k):
+    """Add w Aᵀ gy to f (6,) and w Aᵀ H A to k (6, 6): a gradient gy (5,) and Hessian H (5, 5) in
+    y = A q (A's two nonzeros per nodal dof at y entries _AY, coefficients AC) onto the nodal dofs."""
+    for b in range(6):
+        j0, j1 = _AY[b, 0], _AY[b, 1]
+        f[b] += w * (gy[j0] * AC[b, 0] + gy[j1] * AC[b, 1])
+        for m in range(5):
+            HA[m, b] = H[m, j0] * AC[b, 0] + H[m, j1] * AC[b, 1]
+    for a in range(6):
+        j0, j1 = _AY[a, 0], _AY[a, 1]
+        for b in range(a + 1):
+            v = w * (AC[a, 0] * HA[j0, b] + AC[a, 1] * HA[j1, b])
+            k[a, b] += v
+            if b != a:
+                k[b, a] += v
+
+
+@njit(cache=True)
+def element(el, r0, z0, L0, R0, phi0, cmat, t, yeoh, p, skin, st, fe, ke, fp, kp, wk):
     """Element el at nodal state st [u_r1, u_z1, beta1, u_r2, u_z2, beta2]: internal force fe (6,),
     stiffness ke (6, 6), follower-pressure load fp (6,) and its derivative kp = dfp/dq (6, 6),
     all totals over the circumference, written in place. yeoh: [C10, C20, C30, K], C10 = 0 for the
-    linear membrane; p: pressure per element (MPa); wk: `scratch()`."""
+    linear membrane; p: pressure per element (MPa); skin: the wetted face's distance from the
+    mid-surface per element (mm, 0: the pressure acts on the mid-surface); wk: `scratch()`."""
     H, AC, HA, sm, km = wk
     L, R = L0[el], R0[el]
     x1, x2 = r0[el] + st[0], r0[el + 1] + st[3]
@@ -243,20 +262,13 @@ def element(el, r0, z0, L0, R0, phi0, cmat, t, yeoh, p, st, fe, ke, fp, kp, wk):
         H[m, k] += v
     gy = (n0 * a1 + q0 * u0 + q2 * w0, n0 * a2 + q0 * u1 + q2 * w1, n1 * rr + q1 * v2,
           q0 * u3 + q1 * v3 + q2 * w3, q0 * u4)
-    # y = A q, A's two nonzeros per nodal dof at y entries _AY with coefficients AC; ke = w A^T H A
+    # y = A q (`_pull_back`)
     il = 1.0 / L
     AC[0, 0], AC[0, 1], AC[1, 0], AC[1, 1], AC[2, 0], AC[2, 1] = -il, 0.5, -il, 0.0, 0.5, -il
     AC[3, 0], AC[3, 1], AC[4, 0], AC[4, 1], AC[5, 0], AC[5, 1] = il, 0.5, il, 0.0, 0.5, il
-    w = _TWO_PI * R * L
-    for b in range(6):
-        j0, j1 = _AY[b, 0], _AY[b, 1]
-        fe[b] = w * (gy[j0] * AC[b, 0] + gy[j1] * AC[b, 1])
-        for k in range(5):
-            HA[k, b] = H[k, j0] * AC[b, 0] + H[k, j1] * AC[b, 1]
-    for a in range(6):
-        j0, j1 = _AY[a, 0], _AY[a, 1]
-        for b in range(a + 1):
-            ke[a, b] = ke[b, a] = w * (AC[a, 0] * HA[j0, b] + AC[a, 1] * HA[j1, b])
+    fe[:] = 0.0
+    ke[:, :] = 0.0
+    _pull_back(gy, H, AC, HA, _TWO_PI * R * L, fe, ke)
     fp[:] = 0.0
     kp[:, :] = 0.0
     if p[el] == 0.0:
@@ -276,10 +288,25 @@ def element(el, r0, z0, L0, R0, phi0, cmat, t, yeoh, p, st, fe, ke, fp, kp, wk):
             kp[3 * na, 3 * nb] = -dz * mab
             kp[3 * na, 3 * nb + 1] = -slope * ia
             kp[3 * na + 1, 3 * nb] = slope * ia + dr * mab
+    if skin[el] == 0.0:
+        return
+    # On the wetted skin, a distance h from the mid-surface on the fluid's side, the fluid's volume
+    # is the mid-surface's less h A to first order in h / R (Steiner), A the element's area
+    # 2 pi L0 |a| rho: the load gains -|p| h dA/dq, a surface tension |p| h (its h^2 term,
+    # (h / R)^2 ~ 0.1 % of the pressure load on a palm, is left out).
+    na = math.sqrt(a1 * a1 + a2 * a2)
+    cA = -abs(p[el]) * skin[el] * _TWO_PI * L
+    H[:, :] = 0.0
+    H[0, 0] = rho * (1.0 / na - a1 * a1 / na**3)
+    H[1, 1] = rho * (1.0 / na - a2 * a2 / na**3)
+    H[0, 1] = H[1, 0] = -rho * a1 * a2 / na**3
+    H[0, 2] = H[2, 0] = a1 / na
+    H[1, 2] = H[2, 1] = a2 / na
+    _pull_back((rho * a1 / na, rho * a2 / na, na, 0.0, 0.0), H, AC, HA, cA, fp, kp)
 
 
 @njit(cache=True)
-def element_terms(r0, z0, L0, R0, phi0, cmat, t, yeoh, p, state):
+def element_terms(r0, z0, L0, R0, phi0, cmat, t, yeoh, p, skin, state):
     """`element` for every element at the nodal state (nn, 3): fe, ke, fp, kp stacked over elements."""
     ne = L0.shape[0]
     fe, ke = np.empty((ne, 6)), np.empty((ne, 6, 6))
@@ -289,12 +316,12 @@ def element_terms(r0, z0, L0, R0, phi0, cmat, t, yeoh, p, state):
     for el in range(ne):
         for i in range(6):
             st[i] = state[el + i // 3, i % 3]
-        element(el, r0, z0, L0, R0, phi0, cmat, t, yeoh, p, st, fe[el], ke[el], fp[el], kp[el], wk)
+        element(el, r0, z0, L0, R0, phi0, cmat, t, yeoh, p, skin, st, fe[el], ke[el], fp[el], kp[el], wk)
     return fe, ke, fp, kp
 
 
 @njit(cache=True)
-def assemble_band(r0, z0, L0, R0, phi0, cmat, t, yeoh, p, edofs, dead, springs, u, lam, kl, r, ab, f):
+def assemble_band(r0, z0, L0, R0, phi0, cmat, t, yeoh, p, skin, edofs, dead, springs, u, lam, kl, r, ab, f):
     """Residual f_int − λ f_ext + springs·u into r (n,), the lower band of its tangent into ab
     (kl + 1, n) and the load f_ext(u) into f (n,); all three zero on entry. edofs (ne, 6): free-dof
     index of each element dof, −1 where held (held dofs are zero); springs: diagonal edge springs
@@ -308,7 +335,7 @@ def assemble_band(r0, z0, L0, R0, phi0, cmat, t, yeoh, p, edofs, dead, springs, 
         for i in range(6):
             g = edofs[el, i]
             st[i] = u[g] if g >= 0 else 0.0
-        element(el, r0, z0, L0, R0, phi0, cmat, t, yeoh, p, st, fe, ke, fp, kp, wk)
+        element(el, r0, z0, L0, R0, phi0, cmat, t, yeoh, p, skin, st, fe, ke, fp, kp, wk)
         for i in range(6):
             gi = edofs[el, i]
             if gi < 0:
@@ -330,7 +357,7 @@ def assemble_band(r0, z0, L0, R0, phi0, cmat, t, yeoh, p, edofs, dead, springs, 
 
 
 @njit(cache=True)
-def correct_band(r0, z0, L0, R0, phi0, cmat, t, yeoh, p, edofs, dead, springs, kl, growth,
+def correct_band(r0, z0, L0, R0, phi0, cmat, t, yeoh, p, skin, edofs, dead, springs, kl, growth,
                  base_u, base_lam, tu, tlam, h, u0, lam0, w2, c2, tw, tol, max_iter, floor):
     """``arclength.Arc.correct``'s Newton loop on the hyperplane ⟨t, x − base⟩ = h from the guess
     (u0, lam0), every iteration compiled, with the acceptance rules and statuses of the frame's
@@ -348,7 +375,7 @@ def correct_band(r0, z0, L0, R0, phi0, cmat, t, yeoh, p, edofs, dead, springs, k
         r[:] = 0.0
         f[:] = 0.0
         ab[:] = 0.0
-        if not assemble_band(r0, z0, L0, R0, phi0, cmat, t, yeoh, p, edofs, dead, springs, u, lam, kl, r, ab, f):
+        if not assemble_band(r0, z0, L0, R0, phi0, cmat, t, yeoh, p, skin, edofs, dead, springs, u, lam, kl, r, ab, f):
             return bad, u, lam, ab, -1, -np.inf, 0.0, it, first, K, f
         neg, logdet, sign, zero, big, x = factor_solve(ab, K, kl, r, f, rhs)
         if zero:

@@ -55,6 +55,7 @@ class ShellModel:
     free: np.ndarray  # free global dof indices (3 per node)
     dead: np.ndarray  # dead reference load on all global dofs (N)
     pressure: np.ndarray  # reference pressure per element (MPa)
+    skin: np.ndarray  # the wetted face's offset from the mid-surface per element (mm): 0, or t/2 on the skin
     control: int  # index into the free dofs
     waves: range | None = None  # wave numbers of the harmonic check, if asked
     record: dict = field(default_factory=dict)  # label -> free dof reported along the path
@@ -113,14 +114,14 @@ class ShellModel:
         dofs = np.ascontiguousarray(self._scatter[0], dtype=np.int64)
         held = dofs < 0
         kl = int(np.max(np.where(held, -1, dofs).max(axis=1) - np.where(held, self.free.size, dofs).min(axis=1)))
-        args = self.mesh.kernel_args + (np.ascontiguousarray(self.pressure, dtype=float), dofs,
-                                        np.ascontiguousarray(self.dead[self.free]), self._springs)
+        p, skin, dead = (np.ascontiguousarray(a, dtype=float) for a in (self.pressure, self.skin, self.dead[self.free]))
+        args = self.mesh.kernel_args + (p, skin, dofs, dead, self._springs)
         return args, kl
 
     def elements(self, u: np.ndarray):
         """Element force, stiffness, pressure load and its stiffness at the free-dof state u
         (shell_element.axisymmetric_terms)."""
-        return axisymmetric_terms(self.mesh, self.full(u), self.pressure)
+        return axisymmetric_terms(self.mesh, self.full(u), self.pressure, self.skin)
 
     def load(self, u: np.ndarray) -> np.ndarray:
         """Reference load f_ext(u) on the free dofs (pressure follows the surface)."""
@@ -238,12 +239,14 @@ def _subdivide(r0, z0, t, k: int):
     return np.append(r, r0[-1]), np.append(z, z0[-1]), np.repeat(t, k)
 
 
-def _loads(case: dict, r0: np.ndarray, start: str) -> tuple[np.ndarray, np.ndarray]:
-    """Dead load on the meridian points' dofs and pressure per segment."""
+def _loads(case: dict, r0: np.ndarray, start: str) -> tuple[np.ndarray, np.ndarray, bool]:
+    """Dead load on the meridian points' dofs, pressure per segment, and whether it acts on the
+    wetted skin (loads.pressure_on 'skin': the face on the side it comes from) or on the
+    mid-surface ('mid', the default: thin-shell theory's, and the published caps')."""
     nseg = r0.size - 1
     loads = case.get("loads")
-    if not isinstance(loads, dict) or not loads or set(loads) - {"apex", "rings", "pressure"}:
-        raise InputError("loads: expected a dict with any of 'apex', 'rings', 'pressure'")
+    if not isinstance(loads, dict) or not set(loads) - {"pressure_on"} or set(loads) - {"apex", "rings", "pressure", "pressure_on"}:
+        raise InputError("loads: expected a dict with any of 'apex', 'rings', 'pressure' (and 'pressure_on')")
     dead = np.zeros(3 * r0.size)
     if "apex" in loads:
         if start != "apex":
@@ -270,7 +273,10 @@ def _loads(case: dict, r0: np.ndarray, start: str) -> tuple[np.ndarray, np.ndarr
         pres = np.array([_num(v, f"loads.pressure[{i}]") for i, v in enumerate(p)])
     else:
         pres = np.full(nseg, _num(p, "loads.pressure"))
-    return dead, pres
+    on = loads.get("pressure_on", "mid")
+    if on not in ("mid", "skin"):
+        raise InputError(f"loads.pressure_on: expected 'mid' or 'skin', got {on!r}")
+    return dead, pres, on == "skin"
 
 
 def _named_dof(spec, field: str, start: str, nseg: int, k: int, nn: int, free: np.ndarray) -> tuple[int, str]:
@@ -377,7 +383,7 @@ def build(case: dict) -> tuple[ShellModel, float]:
     springs = _springs(case, r0)
     if not any(1 in EDGES[e] for e in ends) and not springs[:, 1].any():
         raise InputError("edges: nothing holds the shell axially (give an end that holds z, or an axial spring)")
-    dead, pres = _loads(case, r0, ends[0])
+    dead, pres, on_skin = _loads(case, r0, ends[0])
     if not dead.any() and not pres.any():
         raise InputError("loads: the reference load is zero")
     r, z, te = _subdivide(r0, z0, t, k)
@@ -391,6 +397,7 @@ def build(case: dict) -> tuple[ShellModel, float]:
     ctl, max_abs = _control(case, *where)
     mesh = Mesh(r, z, te, E, nu, _yeoh(case), None if tb is t else tbe)
     waves, until_max = _waves(case)
-    model = ShellModel(mesh, ends, springs, free, dead_full.ravel(), np.repeat(pres, k), ctl,
+    skin = 0.5 * te if on_skin else np.zeros(te.size)
+    model = ShellModel(mesh, ends, springs, free, dead_full.ravel(), np.repeat(pres, k), skin, ctl,
                        waves, _record(case, *where), solver_options(case), until_max)
     return model, max_abs

@@ -180,12 +180,9 @@ def test_subdivided_segments_equal_the_refined_polyline():
     assert np.allclose(ra, rb, rtol=0, atol=1e-12 * np.abs(ra).max())
 
 
-def _pressure_work_rate(mesh: Mesh, state: np.ndarray, e: int, q: np.ndarray, n: int, m: int = 32) -> np.ndarray:
-    """Generalised pressure forces (unit p) on element e's amplitudes at perturbation q.
-
-    Independent of the element code: F_i = int p (d dx / d q_i) . (x_s x x_th) ds dth on
-    Cartesian 3D vectors, derivatives by central differences, 4 Gauss points along s.
-    """
+def _surface(mesh: Mesh, state: np.ndarray, e: int, n: int):
+    """Element e's current surface as Cartesian 3D points x(s, th, q) at perturbation amplitudes q,
+    and the perturbation alone, mode(s, th, q): independent of the element code."""
     L0 = mesh.length[e]
 
     def basis(th):
@@ -197,13 +194,28 @@ def _pressure_work_rate(mesh: Mesh, state: np.ndarray, e: int, q: np.ndarray, n:
         er, et, ez = basis(th)
         return amp[0] * np.cos(n * th) * er + amp[1] * np.sin(n * th) * et + amp[2] * np.cos(n * th) * ez
 
-    def x(s, th):
+    def x(s, th, q):
         w = s / L0
         st = (1 - w) * state[e] + w * state[e + 1]
         er, _, ez = basis(th)
         r = (1 - w) * mesh.r0[e] + w * mesh.r0[e + 1] + st[0]
         z = (1 - w) * mesh.z0[e] + w * mesh.z0[e + 1] + st[1]
         return r * er + z * ez + mode(s, th, q)
+
+    return x, mode
+
+
+def _pressure_work_rate(mesh: Mesh, state: np.ndarray, e: int, q: np.ndarray, n: int, m: int = 32) -> np.ndarray:
+    """Generalised pressure forces (unit p) on element e's amplitudes at perturbation q.
+
+    Independent of the element code: F_i = int p (d dx / d q_i) . (x_s x x_th) ds dth on
+    Cartesian 3D vectors, derivatives by central differences, 4 Gauss points along s.
+    """
+    L0 = mesh.length[e]
+    surface, mode = _surface(mesh, state, e, n)
+
+    def x(s, th):
+        return surface(s, th, q)
 
     gp, gw = np.polynomial.legendre.leggauss(4)
     h, out = 1e-6, np.zeros(10)
@@ -232,6 +244,67 @@ def test_follower_pressure_stiffness_matches_an_independent_3d_load(n):
     assert np.allclose(k[1], fd, rtol=0, atol=1e-6 * np.abs(fd).max())
     if n == 0:
         assert np.allclose(f[1], _pressure_work_rate(mesh, state, 1, np.zeros(10), 0)[dofs], atol=1e-8)
+
+
+def _area(mesh: Mesh, state: np.ndarray, e: int, q: np.ndarray, n: int, m: int = 32) -> float:
+    """Element e's current area (mm^2) at perturbation q: int |x_s x x_th| ds dth on Cartesian 3D
+    points, 8 Gauss points along s, m along theta."""
+    L0 = mesh.length[e]
+    x, _ = _surface(mesh, state, e, n)
+    gp, gw = np.polynomial.legendre.leggauss(8)
+    h, area = 1e-4, 0.0
+    for xg, wg in zip(gp, gw):
+        s = 0.5 * L0 * (xg + 1)
+        for th in np.arange(m) * 2 * np.pi / m:
+            xs = (x(s + h, th, q) - x(s - h, th, q)) / (2 * h)
+            xt = (x(s, th + h, q) - x(s, th - h, q)) / (2 * h)
+            area += np.linalg.norm(np.cross(xs, xt)) * 0.5 * L0 * wg * 2 * np.pi / m
+    return area
+
+
+@pytest.mark.parametrize("n", [0, 2])
+def test_pressure_on_the_skin_adds_the_area_variation_of_an_independent_3d_surface(n):
+    # the fluid's volume behind a skin h off the mid-surface is V - h A (first order): the skin load
+    # is the mid-surface's less |p| h dA/dq, its stiffness less |p| h d2A/dq2. Element 1 is short and
+    # far from the axis, so the element's two Gauss points integrate its area's variations closely
+    th = np.array([0.6, 0.9, 0.93, 1.2])
+    mesh = Mesh(20 * np.sin(th), 20 * np.cos(th), np.array([1.0, 0.8, 1.2]), 1.0, 0.3)
+    state = np.random.default_rng(5).normal(size=(4, 3)) * 0.2
+    p, skin = np.array([0.3, -0.5, 0.7]), np.array([0.5, 0.4, 0.6])
+    f_mid, k_mid = pressure_terms(mesh, state, p, n)
+    f_skin, k_skin = pressure_terms(mesh, state, p, n, skin)
+    dofs, tension = element_dofs(n), abs(p[1]) * skin[1]
+    eps, eye = 1e-3, np.eye(10)
+
+    def area(*steps):
+        return _area(mesh, state, 1, sum(c * eye[j] for c, j in steps) if steps else np.zeros(10), n)
+
+    hess = np.array([[(area((eps, i), (eps, j)) - area((eps, i), (-eps, j)) - area((-eps, i), (eps, j))
+                       + area((-eps, i), (-eps, j))) / (4 * eps**2) for j in dofs] for i in dofs])
+    assert np.allclose(k_skin[1] - k_mid[1], -tension * hess, rtol=0, atol=1e-5 * np.abs(tension * hess).max())
+    if n == 0:
+        grad = np.array([(area((eps, j)) - area((-eps, j))) / (2 * eps) for j in dofs])
+        # central differences at eps = 1e-3: truncation ~ eps^2 relative (measured 1.4e-7)
+        assert np.allclose(f_skin[1] - f_mid[1], -tension * grad, rtol=0, atol=1e-6 * np.abs(tension * grad).max())
+
+
+def test_a_balloon_pressed_on_its_inner_skin_stretches_as_its_inner_area_says():
+    # a sphere of mid radius R under internal pressure p on its inner face (radius a = R - t/2):
+    # the hemisphere's balance puts p pi a^2 on a mid-surface ring 2 pi R, so the membrane stretch
+    # is (a/R)^2 = (1 - t/2R)^2 of the mid-surface load's. The skin load is first order in t/R:
+    # 1 - t/R, short of that by (t/2R)^2 = 6.25e-4 at t/R = 0.05
+    R, t = 20.0, 1.0
+    th = np.linspace(0.0, np.pi / 2, 33)
+    case = {"meridian": np.c_[R * np.sin(th), R * np.cos(th)].tolist(), "thickness": t, "E": 1.0, "nu": 0.3,
+            "edges": {"start": "apex", "end": "guided"}, "control": {"dof": "apex_z", "max_abs": 1.0}}
+    stretch = []
+    for on in ("mid", "skin"):
+        model, _ = build(case | {"loads": {"pressure": 1e-4, "pressure_on": on}})
+        u0 = np.zeros(model.free.size)
+        K = model.assemble(u0, 0.0)[1].toarray()
+        u = model.full(np.linalg.solve(K, model.load(u0)))
+        stretch.append(u[-1, 0])  # the equator's radial displacement
+    assert stretch[1] / stretch[0] == pytest.approx(1 - t / R, abs=0.05 * (t / (2 * R)) ** 2)
 
 
 def test_an_everted_cap_is_stretch_free_and_bends_by_twice_its_curvature():

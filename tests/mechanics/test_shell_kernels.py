@@ -19,17 +19,19 @@ from .test_shell_element import _energy_3d, _loaded_cap
 YEOH = (0.1, 0.02, 0.003)  # C10, C20, C30 (MPa)
 
 
-@pytest.mark.parametrize("yeoh", [None, list(YEOH)])
-def test_compiled_element_equals_the_director_calculus_expansion_at_n0(yeoh):
+@pytest.mark.parametrize("yeoh, on", [(None, "mid"), (list(YEOH), "mid"), (list(YEOH), "skin")])
+def test_compiled_element_equals_the_director_calculus_expansion_at_n0(yeoh, on):
     # shell_element.energy_terms / pressure_terms expand the strains by perturbed 3-vectors for
     # any wave number; the kernel differentiates the five n = 0 strains in closed form
     case = _loaded_cap() | ({"yeoh": yeoh} if yeoh else {})
+    case["loads"]["pressure_on"] = on
     model, _ = build(case)
+    assert np.any(model.skin) == (on == "skin")
     rng = np.random.default_rng(7)
     for _ in range(3):
         state = model.full(rng.normal(size=model.free.size) * 0.3)
-        got = axisymmetric_terms(model.mesh, state, model.pressure)
-        want = energy_terms(model.mesh, state, 0) + pressure_terms(model.mesh, state, model.pressure, 0)
+        got = axisymmetric_terms(model.mesh, state, model.pressure, model.skin)
+        want = energy_terms(model.mesh, state, 0) + pressure_terms(model.mesh, state, model.pressure, 0, model.skin)
         for a, b in zip(got, want):
             assert np.abs(a - b).max() <= 1e-12 * np.abs(b).max()
 
@@ -51,7 +53,7 @@ def test_compiled_rubber_element_is_the_derivative_of_an_independent_energy():
     th = np.linspace(0.1, 0.9, 4)
     mesh = Mesh(20 * np.sin(th), 20 * np.cos(th), np.array([1.0, 0.8, 1.2]), 0.6, 0.3, YEOH)
     state = np.random.default_rng(3).normal(size=(4, 3)) * 0.2
-    fe, ke, _, _ = axisymmetric_terms(mesh, state, np.zeros(3))
+    fe, ke, _, _ = axisymmetric_terms(mesh, state, np.zeros(3), np.zeros(3))
     density = _yeoh_density(mesh, 1)
 
     def energy(q6):  # element 1's energy at the state plus n = 0 amplitudes q6 (theta: axisymmetric)
