@@ -167,12 +167,23 @@ def first_bifurcation(model: ShellModel, problem, path, waves: range, tol: float
         chord = arc.unit(du, dl)
         length = float(np.sqrt(np.dot(arc.w2 * du, du) + arc.c2 * dl * dl))
         base = Point(u0, float(l0), None, None)
-        states = {}
+        states = {0.0: base, 1.0: Point(path.states[i], float(path.lam[i]), None, None)}
 
         def state_at(w: float):
-            if w not in states:
-                states[w] = arc.correct(base, chord, w * length, (u0 + w * du, l0 + w * dl))
-            return states[w]
+            # The equilibrium on the hyperplane w * length along the chord, its guess the nearest
+            # state found so far moved along the chord. From the step's start the chord's guess can
+            # miss (large_50 at 64 elements: 0.3 % of the step off the path, Newton fails at w = 0.38
+            # and 0.5 and holds at 0.1 and 0.9), so a failure first finds the state halfway to the
+            # nearest one, then tries again from there.
+            for _ in range(8):
+                if w in states:
+                    break
+                near = min((v for v, q in states.items() if q is not None), key=lambda v: abs(v - w))
+                q = states[near]
+                p = arc.correct(base, chord, w * length, (q.u + (w - near) * du, q.lam + (w - near) * dl))
+                if p is not None or abs(w - near) < 1e-3 or state_at(0.5 * (w + near)) is None:
+                    states[w] = p
+            return states.get(w)
 
         best = None
         for n in crossed:

@@ -40,3 +40,14 @@ def test_paper_palm_opens_axisymmetrically_under_the_object_and_the_scan_agrees(
     # the first bifurcation anywhere on the path, if any, lies past the opening force's maximum
     h, top = full["harmonics"], full["limit_points"][0]
     assert h["n"] is None or h["displacement"] < top["displacement"]
+
+
+def test_onset_is_refined_and_resolution_independent_where_the_chord_guess_misses():
+    # large_50's pressure path at 64 elements: Newton from the step's chord misses the hyperplanes
+    # in the middle of the step where n = 3 sets in; found from the nearest state instead, the onset
+    # is the one 32 elements find (it was reported unrefined at the step's end, 1.5 % later, and
+    # n = 2 came first)
+    spec = load_spec("templates/large_50.yaml")
+    coarse, fine = (asymmetric_onset(spec, n)["pressure"] for n in (32, 64))
+    assert fine["refined"] and coarse["refined"] and fine["n"] == coarse["n"] == 3
+    assert fine["load"] == pytest.approx(coarse["load"], rel=2e-3)
