@@ -43,6 +43,12 @@ def yeoh_constants(m: Material) -> tuple[float, float, float]:
     return YEOH_FITS.get(m.name, (m.E / (4 * (1 + m.nu)), 0.0, 0.0))
 
 
+def small_strain(mu: float, K: float) -> tuple[float, float]:
+    """Young's modulus (MPa) and Poisson's ratio of a solid with shear modulus mu and bulk modulus K
+    (MPa): E = 9 K mu / (3 K + mu), nu = (3 K - 2 mu) / (2 (3 K + mu))."""
+    return 9.0 * K * mu / (3.0 * K + mu), (3.0 * K - 2.0 * mu) / (2.0 * (3.0 * K + mu))
+
+
 def bulk_modulus(m: Material) -> float:
     """Bulk modulus of the silicone's Yeoh law (MPa): K = 2 mu (1 + nu) / (3 (1 - 2 nu)) with its
     shear modulus mu = 2 C10 and its Poisson's ratio, so the law's small-strain nu is the table's."""

@@ -13,7 +13,7 @@ import numpy as np
 from felupe import NeoHooke
 from felupe.math import det, dya
 
-from gsgcad.materials import Material, bulk_modulus, yeoh_constants
+from gsgcad.materials import Material, bulk_modulus, small_strain, yeoh_constants
 
 
 @dataclass(frozen=True)
@@ -32,8 +32,7 @@ class Hyperelastic:
     @property
     def youngs_modulus(self) -> float:
         """Small-strain E = 2μ(1 + ν) with μ = 2 C10 and ν from K and μ, MPa."""
-        mu = self.shear_modulus
-        return 9 * self.bulk * mu / (3 * self.bulk + mu)
+        return small_strain(self.shear_modulus, self.bulk)[0]
 
 
 def hyperelastic(material: Material) -> Hyperelastic:

@@ -47,6 +47,7 @@ from functools import cached_property
 
 import numpy as np
 
+from gsgcad.materials import small_strain
 from gsgcad.mechanics.shell_kernels import element_terms, yeoh_stress
 
 # Kirchhoff constraint: the director stays normal through a shear penalty of
@@ -115,14 +116,13 @@ class Mesh:
 
     def small_strain(self) -> tuple[float, float]:
         """Young's modulus (MPa) and Poisson's ratio the bending and shear use: E and nu, or the Yeoh
-        law's at small strain, E = 9 K mu / (3 K + mu) and nu = (3 K - 2 mu) / (2 (3 K + mu))."""
+        law's at small strain (materials.small_strain of mu = 2 C10 and K)."""
         if not self.yeoh:
             return self.E, self.nu
         mu = 2.0 * self.yeoh[0]
         if len(self.yeoh) == 3:
             return 3.0 * mu, 0.5
-        K = self.yeoh[3]
-        return 9.0 * K * mu / (3.0 * K + mu), (3.0 * K - 2.0 * mu) / (2.0 * (3.0 * K + mu))
+        return small_strain(mu, self.yeoh[3])
 
     @property
     def law(self) -> np.ndarray:
