@@ -32,7 +32,7 @@ def analyze(spec: GripperSpec, level: str | None = None, tolerance: float | None
     out.update({k: run.metrics.get(k) for k in METRIC_KEYS})
     out["model"] = model
     # the cos(n theta) check is the shell's (the arch has no hoop direction): None at the arch level
-    out["asymmetric_onset"] = (asymmetric_onset(spec, run.resolution, pressure="opening_pressure_kPa" in run.metrics)
+    out["asymmetric_onset"] = (asymmetric_onset(spec, run.resolution, "opening_pressure_kPa" in run.metrics, run.traced)
                                if run.level == "shell" else None)
     grasps = grasp_objects(spec, run)
     if grasps is None:

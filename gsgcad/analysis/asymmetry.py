@@ -17,26 +17,26 @@ import time
 
 from gsgcad.analysis.palm_shell import shell_case
 from gsgcad.errors import AnalysisError
-from gsgcad.mechanics import analyze_shell
+from gsgcad.mechanics.shell import harmonic_check, shell_answer, trace_shell
 from gsgcad.spec import GripperSpec
 
 WAVES = range(2, 9)  # the bench's palms bifurcate into n = 2, 3 or 6 waves
 
 
-def asymmetric_onset(spec: GripperSpec, resolution: int, pressure: bool = True) -> dict:
+def asymmetric_onset(spec: GripperSpec, resolution: int, pressure: bool = True, traced: dict | None = None) -> dict:
     """For each path: the first wave number n the palm bifurcates into before the path's maximum,
     the load there and its fraction of the axisymmetric maximum (None where it opens
-    axisymmetrically), with the model that found it."""
+    axisymmetrically), with the model that found it. `traced`: the shell's paths at this
+    resolution already traced (`palm.LevelRun.traced`), by load; a path not there is traced here."""
     t0 = time.perf_counter()
     out = {}
     for load in ("point", "pressure") if pressure else ("point",):
-        case = shell_case(spec, resolution, load)
-        case["harmonics"] = {"n_min": WAVES.start, "n_max": WAVES.stop - 1, "until": "first_max"}
-        answer = analyze_shell(case)
+        path = (traced or {}).get(load) or trace_shell(shell_case(spec, resolution, load))
+        answer = shell_answer(path)
         if answer["status"] != "ok":
             raise AnalysisError(f"shell level, {resolution} elements, {load} path with the cos(n theta) check: "
                                 f"{answer.get('message') or answer['status']}")
-        found = answer["harmonics"]
+        found = harmonic_check(path, WAVES, until_first_max=True)
         top = next((p["load_factor"] for p in answer["limit_points"] if p["kind"] == "max"), None)
         n = found["n"]
         out[load] = {"n": n, "load": None if n is None else found["load_factor"],

@@ -11,19 +11,22 @@ from __future__ import annotations
 
 import json
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import resources
 
 from gsgcad.analysis.metrics import palm_centre_metrics, pressure_metrics
 from gsgcad.analysis.palm_arch import arch_case
 from gsgcad.analysis.palm_shell import shell_case
 from gsgcad.errors import AnalysisError
-from gsgcad.mechanics import analyze_frame, analyze_shell
+from gsgcad.mechanics import analyze_frame
+from gsgcad.mechanics.shell import ShellTrace, shell_answer, trace_shell
 from gsgcad.spec import GripperSpec
 
+# Each level's case maker and solver. A solver gives the answer (a dict), or the traced path itself
+# (the shell's ShellTrace), which the run keeps for checks on the same path (asymmetry.py).
 LEVELS = {
     "arch": (arch_case, analyze_frame),
-    "shell": (shell_case, analyze_shell),
+    "shell": (shell_case, trace_shell),
 }
 RESOLUTIONS = {"arch": (8, 16, 32, 64, 128), "shell": (8, 16, 32, 64)}
 FORCE_KEYS = ("opening_force_N", "trigger_force_N")
@@ -45,7 +48,8 @@ def level_errors() -> dict:
 
 @dataclass(frozen=True)
 class LevelRun:
-    """One level at one resolution: metrics and the two answers they were read from."""
+    """One level at one resolution: metrics and the two answers they were read from (and, where
+    the solver kept them, the traced paths by load: 'point', 'pressure')."""
 
     level: str
     resolution: int
@@ -53,23 +57,24 @@ class LevelRun:
     point: dict
     pressure: dict | None
     wall_time_s: float
+    traced: dict = field(default_factory=dict, compare=False, repr=False)
 
 
 def run_level(spec: GripperSpec, level: str, resolution: int, pressure: bool = True) -> LevelRun:
     """Trace the palm-centre path (and the pressure path) with `level` at `resolution` elements."""
     make, solve = LEVELS[level]
     t0 = time.perf_counter()
-    point = solve(make(spec, resolution, "point"))
-    if point["status"] != "ok":
-        raise AnalysisError(f"{level} level, {resolution} elements, palm-centre path: {point.get('message') or point['status']}")
-    metrics = palm_centre_metrics(point)
-    press = None
-    if pressure:
-        press = solve(make(spec, resolution, "pressure"))
-        if press["status"] != "ok":
-            raise AnalysisError(f"{level} level, {resolution} elements, pressure path: {press.get('message') or press['status']}")
-        metrics |= pressure_metrics(press)
-    return LevelRun(level, resolution, metrics, point, press, time.perf_counter() - t0)
+    answers, traced = {}, {}
+    for load, what in (("point", "palm-centre path"), ("pressure", "pressure path"))[:2 if pressure else 1]:
+        out = solve(make(spec, resolution, load))
+        if isinstance(out, ShellTrace):
+            traced[load], out = out, shell_answer(out)
+        if out["status"] != "ok":
+            raise AnalysisError(f"{level} level, {resolution} elements, {what}: {out.get('message') or out['status']}")
+        answers[load] = out
+    metrics = palm_centre_metrics(answers["point"]) | (pressure_metrics(answers["pressure"]) if pressure else {})
+    return LevelRun(level, resolution, metrics, answers["point"], answers.get("pressure"), time.perf_counter() - t0,
+                    traced)
 
 
 def richardson(coarse: dict, fine: dict, keys, scales: dict[str, str] | None = None) -> float:

@@ -64,11 +64,12 @@ saying where and why, with what was found up to there.
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
 from gsgcad.errors import InputError
-from gsgcad.mechanics.continuation import Problem, trace
+from gsgcad.mechanics.continuation import Problem, TraceResult, trace
 from gsgcad.mechanics.frame import answer_json
 from gsgcad.mechanics.harmonics import first_bifurcation, unstable_waves
 from gsgcad.mechanics.shell_model import ShellModel, build
@@ -101,23 +102,55 @@ def _problem(model: ShellModel, max_abs: float) -> Problem:
     )
 
 
-def analyze_shell(case: dict) -> dict:
-    """Trace a shell case's equilibrium path; see the module docstring for the format."""
+@dataclass(frozen=True)
+class ShellTrace:
+    """A shell case's traced path: the model, the continuation's view of it and its result, and
+    the seconds the trace took."""
+
+    model: ShellModel
+    problem: Problem
+    result: TraceResult
+    wall_time_s: float
+
+
+def trace_shell(case: dict) -> ShellTrace:
+    """Validate a case and trace its equilibrium path (no harmonic check)."""
     t0 = time.perf_counter()
     model, max_abs = build(case)
-    waves = model.waves
     problem = _problem(model, max_abs)
     try:
         res = trace(problem, max_abs=max_abs, **model.solver)
     except ValueError as err:  # a mechanism at the start, or a load that does nothing
         raise InputError(f"case: {err}") from None
-    harmonics = None if waves is None else first_bifurcation(model, problem, res.followed, waves, res.tol,
-                                                             model.waves_until_first_max)
-    answer = answer_json(res, int(model.mesh.t.size), int(model.free.size), time.perf_counter() - t0,
-                         model.record)
-    answer["model"]["level"] = "shell"
+    return ShellTrace(model, problem, res, time.perf_counter() - t0)
+
+
+def harmonic_check(traced: ShellTrace, waves: range, until_first_max: bool = False) -> dict:
+    """The first cos(n theta) bifurcation along a traced path, n in `waves` (the answer's
+    `harmonics`; see the module docstring), on the path already traced."""
+    res = traced.result
+    return first_bifurcation(traced.model, traced.problem, res.followed, waves, res.tol, until_first_max)
+
+
+def analyze_shell(case: dict) -> dict:
+    """Trace a shell case's equilibrium path; see the module docstring for the format."""
+    t0 = time.perf_counter()
+    traced = trace_shell(case)
+    model, res, waves = traced.model, traced.result, traced.model.waves
+    harmonics = None if waves is None else harmonic_check(traced, waves, model.waves_until_first_max)
+    answer = shell_answer(traced, time.perf_counter() - t0)
     if harmonics is not None:
         answer["harmonics"] = harmonics
         for entry, state in zip(answer["stable_states"], res.stable_states):
             entry["unstable_n"] = unstable_waves(model, state.u, state.lam, waves)
+    return answer
+
+
+def shell_answer(traced: ShellTrace, wall_time_s: float | None = None) -> dict:
+    """The answer (a frame's, model.level 'shell') of a traced path, without `harmonics`;
+    wall_time_s defaults to the trace's."""
+    model = traced.model
+    wall = traced.wall_time_s if wall_time_s is None else wall_time_s
+    answer = answer_json(traced.result, int(model.mesh.t.size), int(model.free.size), wall, model.record)
+    answer["model"]["level"] = "shell"
     return answer
