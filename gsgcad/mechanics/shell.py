@@ -11,7 +11,8 @@ The shell case (a dict, e.g. parsed JSON; units mm, N, MPa, rad):
      "springs": {"end": {"radial": k, "axial": k, "rot": k}},      # optional
      "loads": {"apex": -1.0,            # axial point load at an apex start (N, +z up)
                "rings": [{"node": i, "fr": 0.0, "fz": -0.1}],     # N per mm of circumference
-               "pressure": -0.001},     # MPa, one value or one per segment
+               "pressure": -0.001,      # MPa, one value or one per segment
+               "pressure_on": "mid"},   # optional: "mid" (default) or "skin", see below
      "control": {"dof": "apex_z", "max_abs": 2.0},
      "harmonics": {"n_max": 8, "n_min": 2, "until": "end"},      # optional
      "record": ["end_rot", {"node": 3, "dof": "r"}],              # optional
@@ -28,7 +29,11 @@ The shell case (a dict, e.g. parsed JSON; units mm, N, MPa, rad):
   polyline) and are dead loads per mm of the reference circumference.  Pressure
   follows the deformed surface and pushes towards the left of the meridian's
   direction in the (r, z) plane: for a dome whose meridian runs from an apex at
-  the top outwards, positive pressure pushes outwards (inflates it).
+  the top outwards, positive pressure pushes outwards (inflates it). "pressure_on":
+  "skin" puts it on the face half a thickness off the mid-surface on the side it comes
+  from (a chamber's wetted skin): the fluid's volume is the mid-surface's less t/2
+  times the area to first order, so the load gains a surface tension |p| t/2 (its
+  h^2 term, ~(t/2R)^2 of the load, is left out); "mid" is thin-shell theory's.
 - control: the dof whose magnitude ends the path at max_abs: "apex_z" (or
   "start_z"), "start_r", "end_rot", ... or {"node": i, "dof": "r" | "z" | "rot"};
   "rot" turns the meridian's tangent counter-clockwise in the (r, z) plane (rad).
