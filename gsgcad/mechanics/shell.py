@@ -5,6 +5,7 @@ The shell case (a dict, e.g. parsed JSON; units mm, N, MPa, rad):
     {"meridian": [[r, z], ...],        # polyline, r >= 0; only an end may lie on the axis
      "thickness": 1.0 | [t per segment],
      "bending_thickness": [t per segment],   # optional: the bending's, where not "thickness"
+     "transverse_shear": "kirchhoff" | "physical" | [one per segment],   # optional, see below
      "E": 1.0, "nu": 0.3,
      "yeoh": [C10, C20, C30] | [C10, C20, C30, K],   # optional rubber membrane (MPa), see below
      "edges": {"start": "apex", "end": "clamped"},
@@ -41,6 +42,10 @@ The shell case (a dict, e.g. parsed JSON; units mm, N, MPa, rad):
 - yeoh: the membrane is a Yeoh sheet in plane stress instead of a linear one: incompressible,
   or nearly so with bulk modulus K (the volumetric energy K (J - 1)^2 / 2, felupe's); E and nu
   are then not used, bending is linear at the law's small-strain modulus.
+- transverse_shear: "kirchhoff" (the default) holds the director normal by a penalty;
+  "physical" gives the segment Reissner-Mindlin shear, 5/6 G t (G from E and nu, or the Yeoh
+  law's small-strain modulus), its strain the angle between director and normal. Not where a
+  point load sits: under physical shear its deflection grows without bound as the mesh refines.
 - harmonics: check stability against cos(n theta) modes, n_min..n_max, along the path;
   "until": "first_max" only up to the first load maximum (the onset of an asymmetric
   opening, found by bisection over the samples: much cheaper).
@@ -51,7 +56,8 @@ The shell case (a dict, e.g. parsed JSON; units mm, N, MPa, rad):
 
 The model (`shell_element`): two-node frustum elements on the meridian with
 hoop strain and both bending curvatures, large rotations at moderate strains,
-the Kirchhoff constraint by a shear penalty; discretisation error ~ h^2.
+the Kirchhoff constraint by a shear penalty (or physical shear, per segment); discretisation
+error ~ h^2.
 
 The answer is a frame's (DESIGN.md §5, `frame.answer_json`: status and message,
 limit_points, bifurcations, stable_states, path, primary, model) with

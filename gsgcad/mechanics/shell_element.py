@@ -3,15 +3,21 @@
 One kinematics serves both the axisymmetric path and the non-axisymmetric check.
 The shell is a director surface (Simo & Fox) with an inextensible director and
 Green–Lagrange-type strains, so it takes large rotations at moderate strains;
-its transverse shear is a penalty that keeps the director normal (Kirchhoff):
+its transverse shear is a penalty that keeps the director normal (Kirchhoff), or
+per element physical (Reissner-Mindlin):
 
     membrane  E_ab = (x_a.x_b - X_a.X_b) / 2
     bending   K_ab = (x_a.d_b + x_b.d_a) / 2 - (same, reference)
-    shear     G_a  = x_a.d
+    shear     G_a  = the angle between x_a and the plane normal to d, asin(x_a.d / |x_a|)
 
 in convected coordinates (s, theta); s is the reference arc length along the
-meridian.  The bending measure changes with stretch too (a uniformly expanded
-cylinder gets a hoop curvature change -u/R^2, which Reissner's axisymmetric
+meridian.  The shear is an angle, not Green's x_a.d: a linear law on x_a.d = |x_a| sin(angle)
+softens (its stiffness falls as cos(2 angle)), so where the shear is physical (`Mesh.shear`) a
+wall bent next to a stiff block kinked into a one-element shear hinge at ~30 degrees and the
+path folded there (the palm's rim wall at 3-5 times its opening pressure, the dome everted);
+the angle's law does not soften.  Under the Kirchhoff penalty both are zero to the penalty's
+order (the palm's metrics moved <= 0.09 %, path reading).  The bending measure changes with
+stretch too (a uniformly expanded cylinder gets a hoop curvature change -u/R^2, which Reissner's axisymmetric
 (sin phi - sin phi0)/r does not have): a difference of relative order t/R, inside
 thin-shell theory's own error (0.4 % at the free end of an R/t = 20 tube).  Physical strains divide by the reference metric (1 along s, R0 along
 theta).  Each element is a straight frustum with linear interpolation and one
@@ -54,8 +60,10 @@ from gsgcad.mechanics.shell_kernels import element_terms, yeoh_stress
 # KIRCHHOFF * (bending stiffness) / (element length)^2.  Physical transverse
 # shear (Reissner-Mindlin) would make an apex point load's deflection grow like
 # log(1/element length) without bound, so the penalty keeps point loads meaningful;
-# with one integration point the constraint does not lock.
+# with one integration point the constraint does not lock.  Where `Mesh.shear` asks
+# for it, the shear is physical instead: SHEAR_CORRECTION * G * t (Reissner's 5/6).
 KIRCHHOFF = 1.0e4
+SHEAR_CORRECTION = 5.0 / 6.0
 N_DOF = 10  # harmonic element dofs
 AXI = np.array([0, 2, 3, 5, 7, 8])  # the axisymmetric ones among them
 _U, _V, _W = 0, 1, 2  # displacement amplitudes among a node's five
@@ -83,6 +91,7 @@ class Mesh:
     # Yeoh membrane C10, C20, C30 (MPa), incompressible, or with a fourth entry, the bulk modulus K (MPa)
     yeoh: tuple[float, ...] | None = None
     t_bend: np.ndarray | None = None  # bending thickness (mm) where it is not t, shape (ne,)
+    shear: np.ndarray | None = None  # True where the transverse shear is physical, not Kirchhoff's, shape (ne,)
 
     @property
     def length(self) -> np.ndarray:
@@ -99,7 +108,8 @@ class Mesh:
 
     def material(self) -> np.ndarray:
         """Small-strain constitutive matrix per element, (ne, 8, 8), on the strain order of `strains`.
-        With a Yeoh law, its small-strain limit (mu = 2 C10; E = 3 mu, nu = 1/2 when incompressible)."""
+        With a Yeoh law, its small-strain limit (mu = 2 C10; E = 3 mu, nu = 1/2 when incompressible).
+        Transverse shear: the Kirchhoff penalty, or where `shear`, SHEAR_CORRECTION G t."""
         ne = self.t.size
         E, nu = self.small_strain()
         iso = np.array([[1.0, nu, 0.0], [nu, 1.0, 0.0], [0.0, 0.0, 0.5 * (1.0 - nu)]])
@@ -107,6 +117,8 @@ class Mesh:
         tb = self.t if self.t_bend is None else self.t_bend
         dmat = E * tb**3 / (12.0 * (1.0 - nu**2))
         g = KIRCHHOFF * dmat / self.length**2
+        if self.shear is not None:
+            g = np.where(self.shear, SHEAR_CORRECTION * E / (2.0 * (1.0 + nu)) * self.t, g)
         c = np.zeros((ne, 8, 8))
         c[:, 0:3, 0:3] = a[:, None, None] * iso
         c[:, 3:6, 3:6] = dmat[:, None, None] * iso
@@ -186,6 +198,23 @@ def _sym(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return ab + ab.transpose(0, 2, 1)
 
 
+def _angle(g: tuple, ss: tuple, turn: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Value, gradient and Hessian of the angle atan2(g, turn sqrt(ss - g^2)) between x and the plane
+    normal to d, from those of g = x.d and ss = x.x (`_dot`'s); turn = +-1, the sign of x's component
+    along the director's tangent (-1: past 90 degrees, where the angle runs on to 180)."""
+    (g0, g1, g2), (s0, s1, s2) = g, ss
+    root = np.sqrt(np.maximum(s0 - g0**2, 0.0))  # |x| |cos(angle)|
+    f_g, f_s = 1.0 / root, -0.5 * g0 / (s0 * root)  # d angle / dg, d angle / dss
+    f_gg, f_gs, f_ss = g0 / root**3, -0.5 / root**3, 0.25 * g0 * (3.0 * s0 - 2.0 * g0**2) / (s0**2 * root**3)
+    val = np.arctan2(g0, turn * root)
+    f_g, f_s, f_gg, f_gs, f_ss = (turn * f for f in (f_g, f_s, f_gg, f_gs, f_ss))  # atan2 = +-pi - asin there
+    lin = f_g[:, None] * g1 + f_s[:, None] * s1
+    outer = lambda a, b: a[:, :, None] * b[:, None, :]  # noqa: E731
+    hes = (f_g[:, None, None] * g2 + f_s[:, None, None] * s2 + f_gg[:, None, None] * outer(g1, g1)
+           + f_gs[:, None, None] * (outer(g1, s1) + outer(s1, g1)) + f_ss[:, None, None] * outer(s1, s1))
+    return val, lin, hes
+
+
 def strains(mesh: Mesh, state: np.ndarray, n: int, c: float, s: float):
     """Strains at one theta sample and their first and second variations.
 
@@ -254,7 +283,7 @@ def strains(mesh: Mesh, state: np.ndarray, n: int, c: float, s: float):
     ss, st, tt = _dot(xs, xs), _dot(xs, xt), _dot(xt, xt)
     ks, kt = _dot(xs, ds), _dot(xt, dt)
     kst, kts = _dot(xs, dt), _dot(xt, ds)
-    gs, gt = _dot(xs, d), _dot(xt, d)
+    gs, gt = _angle(_dot(xs, d), ss, np.sign(dr * cp + dz * sp)), _angle(_dot(xt, d), tt, 1.0)
     ref_kt = -R0 * np.sin(mesh.phi0)
     parts = [  # (dot product's value/gradient/Hessian, its reference value, metric scale)
         (ss, 1.0, 0.5),
@@ -264,7 +293,7 @@ def strains(mesh: Mesh, state: np.ndarray, n: int, c: float, s: float):
         (kt, ref_kt, 1.0 / R0**2),
         (tuple(a + b for a, b in zip(kst, kts)), 0.0, 1.0 / R0),
         (gs, 0.0, 1.0),
-        (gt, 0.0, 1.0 / R0),
+        (gt, 0.0, 1.0),
     ]
     e = np.stack([sc * (p[0] - ref) for p, ref, sc in parts], 1)
     g = np.stack([np.asarray(sc)[..., None] * p[1] for p, _, sc in parts], 1)

@@ -17,7 +17,7 @@ function of five quantities at the element's middle that are linear in the six n
     eps_s = (a1^2 + a2^2 - 1) / 2,   eps_th = (rho^2 - R0^2) / (2 R0^2),
     kap_s = x_s.d_s = -kap (a1 cos psi + a2 sin psi),
     kap_th = (x_th.d_th - X_th.D_th) / R0^2 = (-rho sin psi + R0 sin phi0) / R0^2,
-    gam_s = x_s.d = -a1 sin psi + a2 cos psi
+    gam_s = atan2(x_s.d, x_s.t) = atan2(a2, a1) - psi    (the shear angle, t = (cos psi, sin psi))
 
 (gam_sth, kap_sth and gam_th vanish identically at n = 0). So the element force is
 Aᵀ ∇_y W and its tangent Aᵀ ∇²_y W A, y = (a1, a2, rho, psi, kap), A the constant map from
@@ -219,13 +219,14 @@ def element(el, r0, z0, L0, R0, phi0, cmat, t, yeoh, p, skin, st, fe, ke, fp, kp
     e1 = 0.5 * (rho * rho - R2) / R2  # eps_th
     e2 = -kap * ac  # kap_s
     e3 = (-rho * s + R * math.sin(phi0[el])) / R2  # kap_th
-    e4 = -a1 * s + a2 * c  # gam_s
+    aa = a1 * a1 + a2 * a2
+    e4 = math.atan2(-an, ac)  # gam_s, the shear angle (all the way round: an inverted element is sheared)
     # d strain / d y, y = (a1, a2, rho, psi, kap): rows eps_s (a1, a2, 0, 0, 0), eps_th (0, 0, rr, 0, 0),
     # kap_s (u0, u1, 0, u3, u4), kap_th (0, 0, v2, v3, 0), gam_s (w0, w1, 0, w3, 0)
     rr = rho / R2
     u0, u1, u3, u4 = -kap * c, -kap * s, kap * an, -ac
     v2, v3 = -s / R2, -rho * c / R2
-    w0, w1, w3 = -s, c, -ac
+    w0, w1, w3 = -a2 / aa, a1 / aa, -1.0
     # the material is block-diagonal: membrane (strains 0, 1), bending (3, 4), shear (6)
     m00, m01, m10, m11 = cmat[el, 0, 0], cmat[el, 0, 1], cmat[el, 1, 0], cmat[el, 1, 1]
     b00, b01, b10, b11 = cmat[el, 3, 3], cmat[el, 3, 4], cmat[el, 4, 3], cmat[el, 4, 4]
@@ -251,13 +252,15 @@ def element(el, r0, z0, L0, R0, phi0, cmat, t, yeoh, p, skin, st, fe, ke, fp, kp
         H[4, m] = u4 * B2[m]
     # the strains' second derivatives (nonzero ones): eps_s (a1 a1) = (a2 a2) = 1; eps_th (rho rho) = 1/R0^2;
     # kap_s (a1 psi) = kap s, (a1 kap) = -c, (a2 psi) = -kap c, (a2 kap) = -s, (psi psi) = kap ac, (psi kap) = an;
-    # kap_th (rho psi) = -c/R0^2, (psi psi) = rho s/R0^2; gam_s (a1 psi) = -c, (a2 psi) = -s, (psi psi) = an
-    H[0, 0] += n0
-    H[1, 1] += n0
+    # kap_th (rho psi) = -c/R0^2, (psi psi) = rho s/R0^2; gam_s = atan2(a2, a1) - psi:
+    # (a1 a1) = -(a2 a2) = 2 a1 a2/|a|^4, (a1 a2) = (a2^2 - a1^2)/|a|^4
+    qt = q2 / aa**2
+    H[0, 0] += n0 + 2.0 * qt * a1 * a2
+    H[1, 1] += n0 - 2.0 * qt * a1 * a2
     H[2, 2] += n1 / R2
-    H[3, 3] += q0 * kap * ac + q1 * rho * s / R2 + q2 * an
-    for k, m, v in ((0, 3, q0 * kap * s - q2 * c), (1, 3, -q0 * kap * c - q2 * s), (0, 4, -q0 * c),
-                    (1, 4, -q0 * s), (2, 3, -q1 * c / R2), (3, 4, q0 * an)):
+    H[3, 3] += q0 * kap * ac + q1 * rho * s / R2
+    for k, m, v in ((0, 3, q0 * kap * s), (1, 3, -q0 * kap * c), (0, 1, qt * (a2 * a2 - a1 * a1)),
+                    (0, 4, -q0 * c), (1, 4, -q0 * s), (2, 3, -q1 * c / R2), (3, 4, q0 * an)):
         H[k, m] += v
         H[m, k] += v
     gy = (n0 * a1 + q0 * u0 + q2 * w0, n0 * a2 + q0 * u1 + q2 * w1, n1 * rr + q1 * v2,

@@ -34,7 +34,8 @@ EDGES = {  # held axisymmetric dofs (0 = r, 1 = z, 2 = rot) per edge condition
 SPRINGS = {"radial": 0, "axial": 1, "rot": 2}
 DOF_NAMES = {"r": 0, "z": 1, "rot": 2}
 _KEYS = {"meridian", "thickness", "bending_thickness", "E", "nu", "edges", "springs", "loads", "control",
-         "harmonics", "subdivide", "record", "solver", "yeoh"}
+         "harmonics", "subdivide", "record", "solver", "yeoh", "transverse_shear"}
+SHEAR = ("kirchhoff", "physical")  # transverse shear per segment: the director held normal, or Reissner-Mindlin's
 
 
 def _num(value, field: str, *, positive: bool = False) -> float:
@@ -195,6 +196,19 @@ def _thickness(case: dict, nseg: int, key: str = "thickness") -> np.ndarray:
             raise InputError(f"{key}: expected {nseg} values (one per segment), got {len(t)}")
         return np.array([_num(v, f"{key}[{i}]", positive=True) for i, v in enumerate(t)])
     return np.full(nseg, _num(t, key, positive=True))
+
+
+def _shear(case: dict, nseg: int) -> np.ndarray:
+    """Where the transverse shear is physical: one choice among SHEAR, or one per segment."""
+    spec = case.get("transverse_shear", "kirchhoff")
+    each = spec if isinstance(spec, list) else [spec] * nseg
+    if len(each) != nseg:
+        raise InputError(f"transverse_shear: expected {nseg} values (one per segment), got {len(each)}")
+    for i, v in enumerate(each):
+        if not isinstance(v, str) or v not in SHEAR:
+            where = f"transverse_shear[{i}]" if isinstance(spec, list) else "transverse_shear"
+            raise InputError(f"{where}: expected one of {list(SHEAR)}, got {v!r}")
+    return np.array([v == "physical" for v in each])
 
 
 def _edges(case: dict, r0: np.ndarray) -> tuple[str, str]:
@@ -369,6 +383,7 @@ def build(case: dict) -> tuple[ShellModel, float]:
     t = _thickness(case, nseg)
     # a solid corner is no shell: its bending may follow another thickness than its stretching
     tb = _thickness(case, nseg, "bending_thickness") if "bending_thickness" in case else t
+    shear = _shear(case, nseg)
     length = float(np.sum(np.hypot(np.diff(r0), np.diff(z0))))
     if t.max() > length:
         raise InputError(f"thickness: {t.max():g} mm exceeds the meridian's length ({length:g} mm): not a shell")
@@ -395,7 +410,7 @@ def build(case: dict) -> tuple[ShellModel, float]:
     free = np.setdiff1d(np.arange(3 * nn), held)
     where = (ends[0], nseg, k, nn, free)
     ctl, max_abs = _control(case, *where)
-    mesh = Mesh(r, z, te, E, nu, _yeoh(case), None if tb is t else tbe)
+    mesh = Mesh(r, z, te, E, nu, _yeoh(case), None if tb is t else tbe, np.repeat(shear, k) if shear.any() else None)
     waves, until_max = _waves(case)
     skin = 0.5 * te if on_skin else np.zeros(te.size)
     model = ShellModel(mesh, ends, springs, free, dead_full.ravel(), np.repeat(pres, k), skin, ctl,

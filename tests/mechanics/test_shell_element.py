@@ -96,7 +96,8 @@ def _energy_3d(mesh: Mesh, state: np.ndarray, e: int, q: np.ndarray, n: int, m: 
         ds, dt = (d(s + h, th) - d(s - h, th)) / (2 * h), (d(s, th + h) - d(s, th - h)) / (2 * h)
         ref_kt = -R0 * np.sin(phi0)  # X_th . D_th of the reference frustum
         eps = np.array([0.5 * (xs @ xs - 1), 0.5 * (xt @ xt - R0**2) / R0**2, xs @ xt / R0, xs @ ds,
-                        (xt @ dt - ref_kt) / R0**2, (xs @ dt + xt @ ds) / R0, xs @ dd, xt @ dd / R0])
+                        (xt @ dt - ref_kt) / R0**2, (xs @ dt + xt @ ds) / R0,
+                        np.arcsin(xs @ dd / np.linalg.norm(xs)), np.arcsin(xt @ dd / np.linalg.norm(xt))])
         total += density(eps) * R0 * L0 * 2 * np.pi / m
     return total
 
@@ -150,6 +151,9 @@ def test_free_shell_has_exactly_two_rigid_modes_at_n1_and_none_at_n2():
         ({"control": {"dof": "apex_z"}}, "control.max_abs"),
         ({"record": ["apex_r"]}, "record[0]"),  # held on the axis
         ({"solver": {"max_steps": 0}}, "solver.max_steps"),
+        ({"transverse_shear": "mindlin"}, "transverse_shear"),
+        ({"transverse_shear": ["physical"] * 3}, "transverse_shear"),  # 8 segments
+        ({"transverse_shear": ["kirchhoff"] * 7 + [True]}, "transverse_shear[7]"),
     ],
 )
 def test_bad_case_is_refused_naming_the_field(change, field):
@@ -330,7 +334,8 @@ _JSON = st.recursive(st.none() | st.booleans() | st.integers(-3, 99) | st.floats
 
 @settings(max_examples=100, deadline=None, derandomize=True, database=None)
 @given(field=st.sampled_from(["meridian", "thickness", "E", "nu", "edges", "springs", "loads", "control",
-                              "harmonics", "subdivide", "record", "solver", "yeoh"]), value=_JSON)
+                              "harmonics", "subdivide", "record", "solver", "yeoh", "transverse_shear"]),
+       value=_JSON)
 def test_any_malformed_field_is_an_input_error_or_a_valid_model(field, value):
     case = {**cap_case(0.3, 20.0, 8, 0.3, loads={"apex": -1.0}, max_abs=1.0), field: value}
     try:

@@ -87,3 +87,38 @@ def test_open_cylinder_under_internal_pressure_expands_by_the_membrane_hoop_stra
     middle = state[50]
     assert middle[0] / (p * R**2) - 1 == pytest.approx(0.0, abs=1e-4)
     assert state[-1, 1] == pytest.approx(-NU * p * R * L, rel=1e-3)  # Poisson shortening
+
+
+def _mindlin_edge_deflection(R: float, t: float, S: float, H: float = 1.0) -> float:
+    """Radial deflection of a semi-infinite cylinder's free edge under a radial ring load H (per mm)
+    with transverse shear stiffness S (Reissner-Mindlin, E = 1, nu = NU): M = D b', Q = S (w' + b),
+    Q' = E t w / R^2, M' = Q; w, b ~ exp(mu x) with mu^4 - (k/S) mu^2 + k/D = 0, k = E t / R^2,
+    the two decaying roots fitted to M(0) = 0, Q(0) = H."""
+    D, k = t**3 / (12 * (1 - NU**2)), t / R**2
+    root = np.sqrt(complex((k / S) ** 2 / 4 - k / D))
+    mu = np.array([-np.sqrt(k / S / 2 + root), -np.sqrt(k / S / 2 - root)])
+    b = (k / S - mu**2) / mu  # rotation per unit deflection of each root
+    amp = np.linalg.solve(np.array([D * mu * b, S * (mu + b)]), [0.0, H])
+    return abs(amp.sum().real)
+
+
+def test_physical_transverse_shear_softens_a_thick_tube_as_reissner_mindlin_says():
+    # R/t = 5: the edge's bending boundary layer is 1.7 t long, so shear adds 4.6 % to the edge
+    # deflection (5/6 G t); the shell's own thin-shell error (hoop curvature from stretch, ~t/R)
+    # is the same 0.6 % with or without shear, so their ratio is compared
+    R, t, n = 5.0, 1.0, 200
+    lam = (R**2 * t**2 / (3 * (1 - NU**2))) ** 0.25
+    D = t**3 / (12 * (1 - NU**2))
+    kirchhoff = _mindlin_edge_deflection(R, t, 1e8)
+    assert kirchhoff * 2 * D / lam**3 == pytest.approx(1.0, rel=1e-6)  # the classical H / (2 beta^3 D)
+    mindlin = _mindlin_edge_deflection(R, t, 5 / 6 * t / (2 * (1 + NU)))
+    assert mindlin / kirchhoff - 1 > 0.04
+    z = np.linspace(0.0, 12 * lam, n + 1)
+    case = {"meridian": np.c_[R + 0 * z, z].tolist(), "thickness": t, "E": 1.0, "nu": NU,
+            "edges": {"start": "free", "end": "clamped"}, "loads": {"rings": [{"node": 0, "fr": 1e-6}]},
+            "control": {"dof": "start_r", "max_abs": 1.0}}
+    w_k = _linear(case)[1] / 1e-6
+    w_m = _linear(case | {"transverse_shear": "physical"})[1] / 1e-6
+    assert w_k / kirchhoff - 1 == pytest.approx(0.0, abs=0.01)
+    # -7e-4 (the t/R terms on the shear's share); no shear would be -4.4e-2, a factor 1 for 5/6 -7.3e-3
+    assert (w_m / w_k) / (mindlin / kirchhoff) - 1 == pytest.approx(0.0, abs=2e-3)
