@@ -79,6 +79,20 @@ def shell_case(spec: GripperSpec, dome_elements: int = 32, load: str = "point", 
         "meridian": meridian.tolist(),
         "thickness": thickness,
         "bending_thickness": bending,
+        # the rim wall is a thick shell where the dome's thrust bends it (R/t ~ 25, its bending
+        # boundary layer ~4 t long): Reissner-Mindlin shear adds ~2 % to its edge compliance. At
+        # 64 elements against the references: opening pressure +1.2, -1.6, -0.5, +2.4, +1.4, +0.9 %
+        # (Kirchhoff wall +1.7, -1.2, -0.3, +3.1, +1.9, +1.4 on gsg_paper, near_border, thin_dome,
+        # thick_deep, berry_small, large_50), trough +0.5, -0.5, +1.3, -2.5, -0.3, +0.5 % of F_open
+        # (+1.7, +0.3, +1.6, -1.2, +0.9, +1.5), finger opening -0.6, +2.7, +7.8, —, -0.4, -0.2 %
+        # (-1.8, +0.4, +6.8, —, -1.8, -1.4), opening force 0.04-0.16 % lower. The dome keeps
+        # the Kirchhoff penalty (under physical shear the apex point load's deflection grows
+        # without bound as the mesh refines), and so do the link and the block element: the block
+        # is no shell (as wide as the wall, t/cos(phi_rim) tall), its stiffness is
+        # JUNCTION_BENDING's, fitted with the director held normal; shear there too would take
+        # thick_deep's opening pressure 3 % lower (to -0.6 %) by the block's calibration, not by
+        # any wall's physics, and its trough to -2.6 %
+        "transverse_shear": ["kirchhoff"] * (dome_elements + 2) + ["physical"] * n_wall,
         "E": mat.E, "nu": mat.nu,
         # silicone membranes strain 10-25 % as the dome everts: the rubber's own law, as the
         # reference's, nearly incompressible at the material's nu (incompressible, the palm came
