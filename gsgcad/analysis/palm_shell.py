@@ -25,6 +25,7 @@ from gsgcad.spec import GripperSpec
 # F_open: +1.6, +0.3, +1.5, -1.3 % on gsg_paper, near_border, thin_dome, thick_deep; held out
 # berry_small +0.9, large_50 +1.5 %); 0.66-0.68 would bring the first three within 1 % but take
 # thick_deep to -2.2 to -3.0 % and the thin dome's finger opening from 6.9 to 8.8-11 % off.
+# (Fitted and rescanned with the Kirchhoff rim wall; with its physical shear, see shell_case.)
 JUNCTION_BENDING = 0.7
 
 # Where the elements go. Both paths bend the dome hardest near the rim, where it meets the block:
