@@ -41,6 +41,7 @@ JUNCTION_BENDING = 0.7
 # towards the apex instead, where the point load sits, made every one of them worse.
 RIM_GRADING = 0.5
 FUSED_SHARE = 2
+PRESSURE_MAX_ANGLE = 0.15  # rad, the pressure path's largest tangent turn in a step (see shell_case)
 
 
 def shell_case(spec: GripperSpec, dome_elements: int = 32, load: str = "point", harmonics: int | None = None) -> dict:
@@ -113,6 +114,12 @@ def shell_case(spec: GripperSpec, dome_elements: int = 32, load: str = "point", 
         # differ by ~t/R = 6 %, but its surface tension |p| t/2 nearly cancels that at the snap
         # (opening pressure +0.1 to +0.3 % against the mid-surface load)
         case["loads"] = {"pressure": -KPA, "pressure_on": "skin"}
+        # Past the snap a thin dome's path ripples through lobes and comes back close to its own
+        # primary branch: with the tangent turning up to 0.25 rad a step (the default) the thin dome
+        # jumped onto it at 28 and 32 elements and never reached its open state (no closing
+        # pressure; the ladder's estimate unknown). 0.15 holds it at 16-64 elements; on the bench
+        # palms the metrics are unchanged (< 3e-3 of the closing pressure) for 20-30 % more steps.
+        case["solver"] = {"max_angle": PRESSURE_MAX_ANGLE}
     else:
         raise ValueError(f"unknown load {load!r}")
     if harmonics:
