@@ -32,13 +32,14 @@ JUNCTION_BENDING = 0.7
 # the unfused dome's element length runs from (1 + RIM_GRADING) times its mean at the apex to
 # (1 - RIM_GRADING) at the fused point (a cosine map), and the fused stretch, where the thickness
 # ramps up to the block's, gets FUSED_SHARE times its share of the elements by angle. At 16
-# elements, against the same mesh rule at 96, the trough is -1.1, -0.4, -2.3, -0.5, -0.8, -1.0 % of
+# elements, against the same mesh rule at 96, the trough is -1.1, -0.4, -2.2, -0.6, -0.9, -1.1 % of
 # F_open off (gsg_paper, near_border, thin_dome, thick_deep, berry_small, large_50; equal elements
 # and the fused stretch's share by angle: -2.5, -0.9, -9.2, -3.5, -2.2, -2.1 %), the opening
-# pressure +0.2, 0.0, -0.2, +0.2, +0.1, -0.2 % (+0.4, +0.1, +0.7, +0.3, +0.3, 0.0 %), the finger
+# pressure +0.1, 0.0, -0.1, +0.1, +0.1, -0.2 % (+0.4, +0.1, +0.7, +0.3, +0.3, 0.0 %), the finger
 # opening +0.2 to +1.6 % (+0.5 to +4.8 %); the closing pressure about as far as before (-1.9 to
 # -2.4 % of the opening pressure; the thin dome's +12 %, a lobe it does not resolve at 16). Grading
-# towards the apex instead, where the point load sits, made every one of them worse.
+# towards the apex instead, where the point load sits, made every one of them worse. (The equal
+# elements' numbers are the Kirchhoff wall's; the graded ones moved < 0.1 % with its shear.)
 RIM_GRADING = 0.5
 FUSED_SHARE = 2
 PRESSURE_MAX_ANGLE = 0.15  # rad, the pressure path's largest tangent turn in a step (see shell_case)
