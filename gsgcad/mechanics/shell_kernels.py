@@ -297,15 +297,15 @@ def element(el, r0, z0, L0, R0, phi0, cmat, t, yeoh, p, skin, st, fe, ke, fp, kp
     # is the mid-surface's less h A to first order in h / R (Steiner), A the element's area
     # 2 pi L0 |a| rho: the load gains -|p| h dA/dq, a surface tension |p| h (its h^2 term,
     # (h / R)^2 ~ 0.1 % of the pressure load on a palm, is left out).
-    na = math.sqrt(a1 * a1 + a2 * a2)
+    la = math.sqrt(aa)  # the meridional stretch |a|
     cA = -abs(p[el]) * skin[el] * _TWO_PI * L
     H[:, :] = 0.0
-    H[0, 0] = rho * (1.0 / na - a1 * a1 / na**3)
-    H[1, 1] = rho * (1.0 / na - a2 * a2 / na**3)
-    H[0, 1] = H[1, 0] = -rho * a1 * a2 / na**3
-    H[0, 2] = H[2, 0] = a1 / na
-    H[1, 2] = H[2, 1] = a2 / na
-    _pull_back((rho * a1 / na, rho * a2 / na, na, 0.0, 0.0), H, AC, HA, cA, fp, kp)
+    H[0, 0] = rho * (1.0 / la - a1 * a1 / la**3)
+    H[1, 1] = rho * (1.0 / la - a2 * a2 / la**3)
+    H[0, 1] = H[1, 0] = -rho * a1 * a2 / la**3
+    H[0, 2] = H[2, 0] = a1 / la
+    H[1, 2] = H[2, 1] = a2 / la
+    _pull_back((rho * a1 / la, rho * a2 / la, la, 0.0, 0.0), H, AC, HA, cA, fp, kp)
 
 
 @njit(cache=True)
