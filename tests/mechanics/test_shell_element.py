@@ -151,6 +151,8 @@ def test_free_shell_has_exactly_two_rigid_modes_at_n1_and_none_at_n2():
         ({"control": {"dof": "apex_z"}}, "control.max_abs"),
         ({"record": ["apex_r"]}, "record[0]"),  # held on the axis
         ({"solver": {"max_steps": 0}}, "solver.max_steps"),
+        ({"loads": {"pressure": 0.01, "pressure_on": "top"}}, "loads.pressure_on"),
+        ({"loads": {"pressure_on": "skin"}}, "loads"),  # where to put a pressure, but no load
         ({"transverse_shear": "mindlin"}, "transverse_shear"),
         ({"transverse_shear": ["physical"] * 3}, "transverse_shear"),  # 8 segments
         ({"transverse_shear": ["kirchhoff"] * 7 + [True]}, "transverse_shear[7]"),
