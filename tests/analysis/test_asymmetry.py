@@ -51,3 +51,23 @@ def test_onset_is_refined_and_resolution_independent_where_the_chord_guess_misse
     coarse, fine = (asymmetric_onset(spec, n)["pressure"] for n in (32, 64))
     assert fine["refined"] and coarse["refined"] and fine["n"] == coarse["n"] == 3
     assert fine["load"] == pytest.approx(coarse["load"], rel=2e-3)
+
+
+def test_analyze_checks_the_paths_its_ladder_traced(monkeypatch):
+    # the onset is the check of the answering run's own paths: no path is traced twice
+    from gsgcad.analysis import analyze as analyze_module
+    from gsgcad.analysis import asymmetry, palm
+
+    traced = []
+    real = palm.LEVELS["shell"][1]
+
+    def counting(case):
+        traced.append(case["loads"].get("apex", "pressure"))
+        return real(case)
+
+    monkeypatch.setitem(palm.LEVELS, "shell", (palm.LEVELS["shell"][0], counting))
+    monkeypatch.setattr(asymmetry, "trace_shell", counting)
+    out, run, _ = analyze_module.analyze(BASE, level="shell", tolerance=0.05)
+    runs = out["model"]["resolution"], out["model"]["compared_with_resolution"]
+    assert len(traced) == 2 * len(runs)  # two paths per ladder run, none for the check
+    assert out["asymmetric_onset"]["pressure"]["n"] == 3
