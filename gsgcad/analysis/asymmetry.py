@@ -17,7 +17,7 @@ import time
 
 from gsgcad.analysis.palm_shell import shell_case
 from gsgcad.errors import AnalysisError
-from gsgcad.mechanics.shell import harmonic_check, shell_answer, trace_shell
+from gsgcad.mechanics.shell import harmonic_check, trace_shell
 from gsgcad.spec import GripperSpec
 
 WAVES = range(2, 9)  # the bench's palms bifurcate into n = 2, 3 or 6 waves
@@ -32,12 +32,12 @@ def asymmetric_onset(spec: GripperSpec, resolution: int, pressure: bool = True, 
     out = {}
     for load in ("point", "pressure") if pressure else ("point",):
         path = (traced or {}).get(load) or trace_shell(shell_case(spec, resolution, load))
-        answer = shell_answer(path)
-        if answer["status"] != "ok":
+        res = path.result
+        if res.status != "ok":
             raise AnalysisError(f"shell level, {resolution} elements, {load} path with the cos(n theta) check: "
-                                f"{answer.get('message') or answer['status']}")
+                                f"{res.message or res.status}")
         found = harmonic_check(path, WAVES, until_first_max=True)
-        top = next((p["load_factor"] for p in answer["limit_points"] if p["kind"] == "max"), None)
+        top = next((c.lam for c in res.followed.limit_points if c.kind == "max"), None)
         n = found["n"]
         out[load] = {"n": n, "load": None if n is None else found["load_factor"],
                      "fraction_of_opening": None if n is None or top is None else found["load_factor"] / top,
