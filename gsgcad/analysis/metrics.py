@@ -4,7 +4,8 @@ Conventions: d >= 0 is the palm centre's travel towards the open state (mm); F i
 pushing it there (N), positive while the palm resists. The path starts closed at (0, 0); a
 bistable palm's F rises to F_open, falls through zero (the unstable equilibrium), reaches F_min < 0
 and climbs back through zero at the open stable state. The same reading of the pressure path
-gives the opening pressure (its F_open) and the closing pressure (its F_min).
+gives the opening pressure (its F_open) and the closing pressure (the trough of the lobe that ends
+at the open state).
 """
 
 from __future__ import annotations
@@ -14,7 +15,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gsgcad.analysis.snap_metrics import first_lobe
 
 
 @dataclass(frozen=True)
@@ -99,14 +99,32 @@ def palm_centre_metrics(answer: dict) -> dict:
 
 
 def pressure_metrics(answer: dict) -> dict:
-    """Opening pressure (first maximum of the pressure path, kPa) and closing pressure (the minimum
-    of the first negative lobe after it: a vacuum must snap the open palm back; kPa). The closing
-    pressure is reported only when the palm stays open at zero pressure. Past the snap a thin dome's
-    path may ripple through further snaps and lobes (each a jump between axisymmetric shapes); the
-    first lobe is the one the reference level traces."""
+    """Opening pressure (first maximum of the pressure path, kPa) and closing pressure (kPa): the
+    vacuum that snaps the open state closed (DESIGN.md §2), the minimum of the negative lobe that
+    ends at the open stable state (followed back from the open state, the path is the palm's under
+    a growing vacuum, and the lobe's minimum is where it gives way). Reported only when the palm
+    stays open at zero pressure. Between the opening pressure and the open state the path may pass
+    other lobes (the shell's thin dome seven, gsg_paper two): they lie on unstable parts of the path
+    (their zero crossings are unstable states), which no palm under a pump follows, so the first
+    lobe past the opening pressure is no closing pressure (gsg_paper, shell: -0.26 kPa there, -0.145
+    from the open state)."""
     d, p, r = read_path(answer)
     closing = None
     if r.trough is not None and r.trough < 0 and r.open_at is not None:
         peak = int(np.flatnonzero((p == r.peak) & (d == r.peak_travel))[0])
-        closing = float(p[first_lobe(p, peak)[0]])
+        closing = open_lobe(d, p, peak, r.open_at)
     return {"opening_pressure_kPa": r.peak, "closing_pressure_kPa": closing}
+
+
+def open_lobe(d: np.ndarray, p: np.ndarray, start: int, open_at: float) -> float | None:
+    """The lowest load of the negative lobe that ends where the path comes up through zero at
+    travel `open_at` (the crossing after sample `start` nearest to it); None without one."""
+    up = [i for i in range(start, len(p) - 1) if p[i] < 0 <= p[i + 1]]
+    if not up:
+        return None
+    at = lambda i: d[i] + p[i] / (p[i] - p[i + 1]) * (d[i + 1] - d[i])  # noqa: E731
+    end = min(up, key=lambda i: abs(at(i) - open_at))
+    begin = end
+    while begin > start and p[begin - 1] < 0:
+        begin -= 1
+    return float(p[begin:end + 1].min())

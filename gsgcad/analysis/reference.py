@@ -11,7 +11,14 @@ kPa, energies mJ. The displacement d is the mid-surface apex's, positive downwar
 palm centre down (towards open), F < 0 holds it back (the object pushing up). The finger opening is
 the rim's rotation at the open state, read as the turn of the line across the rim block's bottom
 (the shell level's rim rotation). The closing pressure is the pressure path's minimum past the
-opening pressure, where the path (traced on through the snap, folding back in d) turns up again.
+opening pressure's limit point (the path stops just past it). The closing pressure is the vacuum
+that snaps the open state closed (DESIGN.md §2): from the palm-centre path's last state, next to
+the open state, the spheres are let go and the chamber pressure holds the apex; the path then runs
+back towards the closed state, the pressure falling below zero, to its minimum (a limit point:
+beyond it the open palm snaps closed). Past the opening pressure the pressure path itself passes
+other unloaded shapes (the shell level's thin dome through seven negative lobes) whose lobes are
+on unstable parts of the path: the first of them is no closing pressure (gsg_paper: -0.26 kPa
+there, -0.145 from the open state, shell level).
 
 Accuracy: each path is also run at half the resolution (and a quarter, when that is whole). With
 three resolutions the convergence order of each metric is measured; with two, p = 1 is assumed
@@ -49,9 +56,9 @@ from gsgcad.analysis.reference_material import Hyperelastic, hyperelastic
 from gsgcad.analysis.reference_mesh import AXIAL, RADIAL, Rim, palm_mesh
 from gsgcad.analysis.reference_model import CLEARANCE, SMOOTHING, PalmModel, palm_model
 from gsgcad.analysis.reference_solver import (Control, Path, PressureLoad, Secant, Stroke, _set_values,
-                                              _values, follow_arclength)
+                                              _values, follow, follow_arclength)
 from gsgcad.analysis.metrics import palm_centre_metrics, pressure_metrics
-from gsgcad.analysis.snap_metrics import first_lobe, first_maximum, path_answer
+from gsgcad.analysis.snap_metrics import first_maximum, path_answer
 from gsgcad.errors import AnalysisError
 from gsgcad.materials import material
 from gsgcad.spec import GripperSpec
@@ -60,8 +67,9 @@ STEPS = 60            # largest path step = max_displacement / STEPS
 NEAR_ZERO = 0.03      # switch spheres when F falls below this fraction of F_open
 ERROR_METRICS = ("opening_force_N", "F_min_N", "opening_pressure_kPa", "closing_pressure_kPa", "finger_opening_deg")
 PRESSURE_CHANGE = 0.1  # largest pressure change per step, of the largest pressure so far
-RISE = 0.1            # a monostable pressure path stops once p has risen this much of its drop past its minimum
-PAST_PEAK = 0.9       # without the closing pressure, the path stops once p has fallen to this fraction of its maximum
+RISE = 0.1            # the closing path stops once p has risen this fraction of its minimum above it
+PAST_PEAK = 0.9       # the pressure path stops once p has fallen to this fraction of its maximum
+CLOSING_STEPS = 4     # the closing path's largest step is this fraction of the others'
 RICHARDSON_ORDER = 1  # assumed with two resolutions: measured 0.7-1 (all but F_open, 2.7) over 8, 4, 2
 ORDER_MIN, ORDER_MAX = 0.5, 4.0  # a measured order is clipped to these
 
@@ -178,12 +186,10 @@ def palm_centre_path(model: PalmModel, radius: float, max_displacement: float) -
     return {"d_mm": d, "F_N": F, "stroke_mm": s, "rim_rot": rot, "elements": model.palm.mesh.ncells}
 
 
-def pressure_path(model: PalmModel, max_displacement: float, closing: bool = True) -> dict:
+def pressure_path(model: PalmModel, max_displacement: float) -> dict:
     """Chamber pressure (kPa) against apex d (mm) by arc-length continuation (started with the apex
-    displacement prescribed), past the opening pressure and the snap to the closing pressure: until
-    the pressure, past its minimum, is back at zero (the open state of a bistable palm) or has risen
-    RISE of its drop (a monostable one), or the apex has travelled `max_displacement`. With
-    `closing` False, only until the pressure has fallen to PAST_PEAK of its maximum."""
+    displacement prescribed), from the closed state past the opening pressure: until the pressure
+    has fallen to PAST_PEAK of its maximum, or the apex has travelled `max_displacement`."""
     apex = model.dof([model.palm.apex], AXIAL)
     items = [model.solid, model.pressure]
     load = PressureLoad(model.pressure)
@@ -195,32 +201,69 @@ def pressure_path(model: PalmModel, max_displacement: float, closing: bool = Tru
 
     def done(path: Path) -> bool:
         p = path.column("p")
-        if path.column("d")[-1] >= max_displacement:
-            return True
-        if not closing:
-            return p[-1] < PAST_PEAK * p.max()
-        top = int(np.argmax(p))
-        lobe = first_lobe(p, top)
-        if lobe is not None:
-            return lobe[1]
-        low = top + int(np.argmin(p[top:]))
-        return low < len(p) - 1 and p[-1] > p[low] + RISE * (p[top] - p[low])
+        return path.column("d")[-1] >= max_displacement or p[-1] < PAST_PEAK * p.max()
 
     path = follow_arclength(items, model.field, start, load, model.free(), max_displacement / STEPS,
                             record, done, "pressure path", max_change=PRESSURE_CHANGE)
-    return {"d_mm": path.column("d"), "p_kPa": 1000 * path.column("p"), "s_mm": np.array(path.s),
-            "elements": model.palm.mesh.ncells}
+    return {"d_mm": path.column("d"), "p_kPa": 1000 * path.column("p"), "elements": model.palm.mesh.ncells}
+
+
+def closing_path(model: PalmModel, max_displacement: float) -> dict:
+    """Chamber pressure (kPa) and rim rotation (rad) against apex d (mm) through the open state and
+    back towards the closed state, from the model's current state (the palm-centre path's last,
+    next to the open state): the spheres let go (their centres held where they are, out of the
+    equations), the pressure unknown against the apex's prescribed d. If that state needs a vacuum
+    to stay (it lies short of the open state), the apex first moves on until the pressure is back
+    at zero; from there by arc length back, until the pressure has passed its minimum (risen RISE
+    of its value above it), or the apex has moved back `max_displacement`. The path's zero
+    crossing is the open state itself, unloaded; `s_mm` the arc length."""
+    apex = model.dof([model.palm.apex], AXIAL)
+    held = np.concatenate([apex, model.dof(model.centres, AXIAL)])
+    items = [model.solid, model.pressure]
+    load = PressureLoad(model.pressure)
+    load.set(model.field, 0.0)
+    # the lobe to the minimum spans a few percent of the dome's travel: shorter steps than the other
+    # paths', so that the parabola through the samples at the minimum is a close one
+    step = max_displacement / (CLOSING_STEPS * STEPS)
+
+    def record(lam):
+        return {"d": _apex_d(model), "p": lam, "rot": _rim_rotation(model)}
+
+    def control(sign: float) -> Control:
+        d0 = _apex_d(model)
+        return Control(apex, lambda s: np.array([-(d0 + sign * s)]), model.free(held), load=load,
+                       force_tol=model.force_tolerance)
+
+    follow(items, model.field, control(1.0), max_displacement, step, record,
+           lambda path: path.column("p")[-1] >= 0, "closing path (on to the open state)")
+
+    def done(path: Path) -> bool:
+        p, d = path.column("p"), path.column("d")
+        low = int(np.argmin(p))
+        return d[0] - d[-1] >= max_displacement or (low < len(p) - 1 and p[-1] > p[low] + RISE * abs(p[low]))
+
+    path = follow_arclength(items, model.field, control(-1.0), load, model.free(held), step, record, done,
+                            "closing path (from the open state)")
+    return {"d_mm": path.column("d"), "p_kPa": 1000 * path.column("p"), "rim_rot": path.column("rot"),
+            "s_mm": np.array(path.s)}
+
+
+def _open_state(closing: dict) -> dict[str, float]:
+    """The closing path's first zero crossing of the pressure (from its start, where p >= 0): the
+    open state, unloaded; its apex d (mm) and rim rotation (rad), interpolated linearly."""
+    p = closing["p_kPa"]
+    i = int(np.flatnonzero((p[:-1] >= 0) & (p[1:] < 0))[0])
+    w = p[i] / (p[i] - p[i + 1])
+    return {k: float(closing[k][i] + w * (closing[k][i + 1] - closing[k][i])) for k in ("d_mm", "rim_rot")}
 
 
 def _closing_pressure(p: np.ndarray, s: np.ndarray) -> float | None:
-    """The minimum of the pressure path's first negative lobe past its maximum (kPa), refined by a
-    parabola over the samples against the path's arc length `s` (past the snap the path folds back
-    in d, so d is no abscissa), when the path comes back up to zero after it (a vacuum must snap the
-    open palm back); None for a palm that does not stay open."""
-    lobe = first_lobe(p, int(np.argmax(p)))
-    if lobe is None or not lobe[1]:
+    """The closing path's minimum pressure (kPa), refined by a parabola over the samples against
+    the path's arc length `s` (the path may fold back in d, so d is no abscissa); None when the
+    pressure has no minimum below zero on it (the open state gives way without a vacuum)."""
+    low = int(np.argmin(p))
+    if p[low] >= 0 or low in (0, len(p) - 1):
         return None
-    low = lobe[0]
     c = np.polyfit(s[low - 1: low + 2] - s[low], p[low - 1: low + 2], 2)
     return float(c[2] - c[1] ** 2 / (4 * c[0])) if c[0] > 0 else float(p[low])
 
@@ -228,19 +271,16 @@ def _closing_pressure(p: np.ndarray, s: np.ndarray) -> float | None:
 def _run(spec, law, resolution, radius, max_displacement, rim, grading) -> dict:
     t0 = time.perf_counter()
     mesh = palm_mesh(spec, resolution, rim, grading)
-    centre = palm_centre_path(palm_model(mesh, law, radius), radius, max_displacement)
-    try:
-        pres = pressure_path(palm_model(mesh, law, None), max_displacement)
-    except AnalysisError as e:
-        # past the snap the path may fold too sharply to follow (thick deep domes, large palms): the
-        # opening pressure is still had from the path up to just past it, the closing pressure not
-        pres = pressure_path(palm_model(mesh, law, None), max_displacement, closing=False)
-        pres["closing_failed"] = str(e)
+    model = palm_model(mesh, law, radius)
+    centre = palm_centre_path(model, radius, max_displacement)
     answer = path_answer(centre["d_mm"], centre["F_N"], {"rim_rot": centre["rim_rot"]})
     if answer is None:
         raise AnalysisError(f"reference palm-centre path (indenter radius {radius:g} mm, resolution "
                             f"{resolution}): the force rises to d = {centre['d_mm'][-1]:.3g} mm "
                             f"without a limit point (the sphere dimples the dome without snapping it)")
+    # the model is left at the palm-centre path's last state: next to the open state when there is one
+    closing = closing_path(model, max_displacement) if answer["stable_states"] else None
+    pres = pressure_path(palm_model(mesh, law, None), max_displacement)
     answer_p = path_answer(pres["d_mm"], pres["p_kPa"])
     if answer_p is None:
         raise AnalysisError(f"reference pressure path (resolution {resolution}): the pressure rises to "
@@ -250,8 +290,16 @@ def _run(spec, law, resolution, radius, max_displacement, rim, grading) -> dict:
     low = [c for c in answer["limit_points"] if c["kind"] == "min"]
     m["F_min_N"] = low[0]["load_factor"] if low else None
     m["opening_pressure_kPa"] = pressure_metrics(answer_p)["opening_pressure_kPa"]
-    m["closing_pressure_kPa"] = None if "closing_failed" in pres else _closing_pressure(pres["p_kPa"], pres["s_mm"])
-    return {"metrics": m, "centre": centre, "pressure": pres, "wall_time_s": time.perf_counter() - t0}
+    m["closing_pressure_kPa"] = None
+    if closing is not None:
+        m["closing_pressure_kPa"] = _closing_pressure(closing["p_kPa"], closing["s_mm"])
+        # the open state read where the closing path crosses zero pressure, unloaded, in steps of a
+        # few hundredths of a mm, rather than on the palm-centre path, whose last sample before it
+        # lies up to NEAR_ZERO of F_min short and is extrapolated to F = 0 (gsg_paper at 2: 0.036
+        # mm short in the apex's travel)
+        m["finger_opening_deg"] = abs(float(np.degrees(_open_state(closing)["rim_rot"])))
+    return {"metrics": m, "centre": centre, "pressure": pres, "closing": closing,
+            "wall_time_s": time.perf_counter() - t0}
 
 
 def _richardson(values: list[float | None], scale: float) -> tuple[float | None, float | None]:
@@ -314,9 +362,10 @@ def reference_palm(spec: GripperSpec, *, indenter_radius: float | None = None, r
     return {
         **mf,
         "indenter_radius_mm": radius,
-        "path": {"d_mm": runs[0]["centre"]["d_mm"], "F_N": runs[0]["centre"]["F_N"],
-                 "stroke_mm": runs[0]["centre"]["stroke_mm"]},
+        "path": {k: runs[0]["centre"][k] for k in ("d_mm", "F_N", "stroke_mm", "rim_rot")},
         "pressure_path": {"d_mm": runs[0]["pressure"]["d_mm"], "p_kPa": runs[0]["pressure"]["p_kPa"]},
+        "closing_path": None if runs[0]["closing"] is None else
+        {k: runs[0]["closing"][k] for k in ("d_mm", "p_kPa", "rim_rot")},
         "model": {
             "level": "reference",
             "library": f"felupe {fem.__version__}",
@@ -325,8 +374,7 @@ def reference_palm(spec: GripperSpec, *, indenter_radius: float | None = None, r
             "resolution": resolution,
             "rim": rim,
             "grading": grading,
-            "closing_pressure": ("not traced: " + runs[0]["pressure"]["closing_failed"]
-                                 if "closing_failed" in runs[0]["pressure"] else "traced"),
+            "closing_pressure": "from the open state" if runs[0]["closing"] is not None else "no open state",
             "wall_time_s": sum(run["wall_time_s"] for run in runs),
             "estimated_rel_error": max(e for e in errors.values() if e is not None),
             "rel_error_by_metric": errors,

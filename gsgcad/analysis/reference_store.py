@@ -2,8 +2,8 @@
 reuses one when everything it depends on is unchanged.
 
 The results of a case are stored in `<dir>/<case>.json`, a list of entries: `key` (the spec's palm
-numbers, the material law, the resolution, the indenter radius in mm, the rim, the mesh grading and
-the felupe version) and `result` (what `reference_palm` returns, arrays as lists). `load_reference`
+numbers, the material law, the resolution, the indenter radius in mm, the rim, the mesh grading,
+the felupe version and how the closing pressure is read) and `result` (what `reference_palm` returns, arrays as lists). `load_reference`
 answers only for an equal key, so a changed palm, law, mesh or library reruns felupe instead of
 reusing a stale answer.
 """
@@ -28,7 +28,10 @@ def reference_key(spec: GripperSpec, radius: float, resolution: int, law: Hypere
     return {"palm": spec_to_dict(spec)["palm"], "law": {"C10_MPa": law.C10, "C20_MPa": law.C20,
                                                          "C30_MPa": law.C30, "bulk_MPa": law.bulk},
             "resolution": int(resolution), "indenter_radius_mm": float(radius), "rim": rim,
-            "grading": float(grading), "felupe": fem.__version__}
+            "grading": float(grading), "felupe": fem.__version__,
+            # what the results mean where that changed: the closing pressure since session 7 is read
+            # from the open state (`reference.closing_path`), before from the pressure path's first lobe
+            "closing_pressure": "from the open state"}
 
 
 def _plain(x):

@@ -41,19 +41,6 @@ def first_maximum(d: np.ndarray, y: np.ndarray, drop: float = 0.05) -> tuple[int
     return None
 
 
-def first_lobe(y: np.ndarray, start: int) -> tuple[int, bool] | None:
-    """The first negative lobe of y after sample `start`: the index of its minimum and whether y has
-    come back up to zero after it (the lobe is closed); None if y does not go below zero."""
-    y = np.asarray(y, float)
-    below = np.flatnonzero(y[start:] < 0)
-    if not below.size:
-        return None
-    j = start + int(below[0])
-    back = np.flatnonzero(y[j:] >= 0)
-    end = j + int(back[0]) if back.size else len(y)
-    return j + int(np.argmin(y[j:end])), bool(back.size)
-
-
 def path_answer(d: np.ndarray, y: np.ndarray, record: dict[str, np.ndarray] | None = None) -> dict | None:
     """The path as an answer: its first limit point (max), the lowest point after it (min), and the
     open stable state where y comes back up through zero after a negative minimum (linear

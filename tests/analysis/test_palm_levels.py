@@ -47,15 +47,20 @@ def test_metrics_of_a_closed_form_path():
     assert p == {"opening_pressure_kPa": pytest.approx(fmax), "closing_pressure_kPa": pytest.approx(fmin)}
 
 
-def test_closing_pressure_is_the_first_lobe_past_the_opening_pressure():
-    # past the snap a thin dome's pressure path may ripple through further snaps: a second, deeper
-    # lobe (-0.17 after -0.10, as the shell's thin dome) is not the closing pressure
-    p = [0.0, 0.6, 0.63, 0.3, -0.05, -0.10, -0.05, 0.2, 0.9, 0.2, -0.17, -0.02, 0.0, 0.5]
-    d = [0.0, 1.0, 1.4, 3.0, 5.0, 5.3, 5.0, 4.0, 2.1, 5.0, 6.9, 15.0, 15.5, 16.0]
+def test_closing_pressure_is_the_lobe_that_ends_at_the_open_state():
+    # past the snap a pressure path may pass other unloaded shapes (zero crossings at d = 5.0 and
+    # 4.0, unstable) before the open state at 15.5: their lobe (-0.26, as gsg_paper's shell path at
+    # d = 6.4) is not where the open palm gives way under a vacuum; the lobe ending at the open state
+    # is (-0.145), whether or not the path's last lobe before it is the deepest
+    p = [0.0, 0.6, 0.63, 0.3, -0.05, -0.26, -0.05, 0.2, 0.9, 0.2, -0.02, -0.145, -0.02, 0.0, 0.5]
+    d = [0.0, 1.0, 1.4, 3.0, 5.0, 6.4, 5.0, 4.0, 2.1, 5.0, 13.5, 14.6, 15.3, 15.5, 16.0]
     ans = {"path": {"displacement": [-x for x in d], "load_factor": p},
            "limit_points": [{"kind": "max", "load_factor": 0.63, "displacement": -1.4}], "bifurcations": [],
            "stable_states": [{"load_factor": 0.0, "displacement": -15.5}]}
-    assert pressure_metrics(ans) == {"opening_pressure_kPa": 0.63, "closing_pressure_kPa": -0.10}
+    assert pressure_metrics(ans) == {"opening_pressure_kPa": 0.63, "closing_pressure_kPa": -0.145}
+    # a zero crossing nearer the open state than the lobe's own start decides which lobe it is
+    ans["stable_states"] = [{"load_factor": 0.0, "displacement": -5.0}]
+    assert pressure_metrics(ans)["closing_pressure_kPa"] == -0.26
 
 
 def test_monostable_path_has_no_trigger():

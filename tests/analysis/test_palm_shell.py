@@ -1,5 +1,7 @@
 """The palm's shell case: its rim wall's physical transverse shear and its pressure path's step
-limit keep the pressure path whole."""
+limit keep the pressure path whole; its closing pressure is the open state's."""
+
+from dataclasses import replace
 
 import pytest
 
@@ -7,6 +9,9 @@ from gsgcad.analysis.bench import hard_cases
 from gsgcad.analysis.metrics import pressure_metrics
 from gsgcad.analysis.palm_shell import shell_case
 from gsgcad.mechanics import analyze_shell
+from gsgcad.mechanics.continuation import trace
+from gsgcad.mechanics.shell import _problem, trace_shell
+from gsgcad.mechanics.shell_model import build
 from gsgcad.spec import load_spec
 from tests.conftest import ROOT
 
@@ -23,13 +28,36 @@ def test_the_everted_thick_palm_under_pressure_does_not_fold_at_its_sheared_rim(
     assert all(-c["displacement"] < open_at for c in answer["limit_points"])
 
 
-@pytest.mark.parametrize("n", [28, 32])
-def test_the_thin_palm_under_pressure_reaches_its_open_state_past_the_lobes(n):
-    # with steps turning the tangent up to 0.25 rad the path came back from its post-snap lobes
-    # onto its own primary branch and ran off through the closed state: no open state, no closing
-    # pressure. Its first lobe is then the reference's (-0.104 kPa at 4 quad9 through the wall)
-    spec = hard_cases(load_spec(ROOT / "templates" / "gsg_paper.yaml"))["thin_dome"]
+def vacuum_from_open_state(spec, n: int) -> float:
+    """The vacuum (kPa, negative) at which the shell's open state gives way, found without the
+    pressure path: the palm-centre path's open state, loaded from there by a growing vacuum (the
+    pressure case's load reversed) up to its first limit point."""
+    point = trace_shell(shell_case(spec, n, "point"))
+    open_state = max(point.result.stable_states, key=lambda e: abs(e.control))
+    model, max_abs = build(shell_case(spec, n, "pressure"))
+    problem = _problem(model, max_abs)
+    vacuum = replace(problem, u0=open_state.u, assemble=lambda u, lam: problem.assemble(u, -lam),
+                     load=lambda u: -problem.load(u), corrector=None, refiner=None, stepper=None,
+                     zero_loader=None)
+    res = trace(vacuum, max_abs=max_abs, max_steps=200, switch=False, max_angle=0.15)
+    return -next(c.lam for c in res.primary.critical if c.kind == "max")
+
+
+@pytest.mark.parametrize(("case", "n"), [("gsg_paper", 16), ("thin_dome", 28), ("thin_dome", 32)])
+def test_the_closing_pressure_is_the_vacuum_that_snaps_the_open_state_closed(case, n):
+    # The pressure path passes other unloaded shapes past its opening pressure before the open
+    # state (gsg_paper's shell two lobes, -0.26 and -0.145 kPa; the thin dome's seven): the closing
+    # pressure is the lobe ending at the open state, where a vacuum applied to the open palm makes
+    # it give way. The thin dome at 28 and 32: with steps turning the tangent up to 0.25 rad its path
+    # came back from its post-snap lobes onto its own primary branch and ran off through the closed
+    # state, no open state, no closing pressure.
+    base = load_spec(ROOT / "templates" / "gsg_paper.yaml")
+    spec = base if case == "gsg_paper" else hard_cases(base)[case]
     answer = analyze_shell(shell_case(spec, n, "pressure"))
     assert answer["status"] == "ok"
-    closing = pressure_metrics(answer)["closing_pressure_kPa"]
-    assert closing is not None and closing == pytest.approx(-0.104, rel=0.05)
+    m = pressure_metrics(answer)
+    # both limit points are refined, to ~1e-6 of the opening pressure (the scale the closing
+    # pressure's error is measured on; the thin dome's closing pressure is 3 % of it)
+    closing = m["closing_pressure_kPa"]
+    assert closing is not None
+    assert closing == pytest.approx(vacuum_from_open_state(spec, n), abs=1e-6 * m["opening_pressure_kPa"])

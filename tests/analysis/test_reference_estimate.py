@@ -15,8 +15,9 @@ def _fake_run(order: float, failing: int | None = None):
         m = {"opening_force_N": 1.0 + 0.4 * h**order, "F_min_N": -0.2 + 0.1 * h**order,
              "opening_pressure_kPa": 2.0 + 0.8 * h**order, "finger_opening_deg": 45.0 + 5.0 * h**order,
              "closing_pressure_kPa": -0.3 + 0.1 * h**order}
-        path = {"d_mm": [0.0, 1.0], "F_N": [0.0, 1.0], "stroke_mm": [0.0, 1.0], "elements": 10 * resolution}
-        return {"metrics": m, "centre": path, "pressure": {"d_mm": [0.0], "p_kPa": [0.0], "s_mm": [0.0]},
+        path = {"d_mm": [0.0, 1.0], "F_N": [0.0, 1.0], "stroke_mm": [0.0, 1.0], "rim_rot": [0.0, 0.1],
+                "elements": 10 * resolution}
+        return {"metrics": m, "centre": path, "pressure": {"d_mm": [0.0], "p_kPa": [0.0]}, "closing": None,
                 "wall_time_s": 0.1}
     return run
 
@@ -44,41 +45,36 @@ def test_a_failing_half_resolution_is_no_answer(monkeypatch, templates):
         reference.reference_palm(templates["gsg_paper"], resolution=4)
 
 
-def test_closing_pressure_is_the_refined_minimum_past_the_opening_pressure():
-    # a path rising to 2 kPa, falling through a parabolic trough of -0.5 kPa (in arc length) between
-    # unevenly spaced samples, and back through zero; one that stays below zero, or never dips below
-    # it, has no closing pressure
+def test_closing_pressure_is_the_closing_paths_refined_minimum():
+    # the closing path from the open state: the pressure falls through a parabolic trough of -0.5 kPa
+    # (in arc length) between unevenly spaced samples and rises past it; one whose lowest sample is
+    # its last (it has not turned), or that stays above zero, has no closing pressure
     import numpy as np
 
-    s = np.array([-3.0, -1.5, -0.4, 0.1, 1.6, 3.0, 3.5])
-    trough = -0.5 + 0.2 * (s - 0.3) ** 2
-    p = np.concatenate([[0.0, 1.0, 2.0, 1.0], trough])
-    arc = np.concatenate([[-9.0, -7.0, -5.0, -4.0], s])
-    assert reference._closing_pressure(p, arc) == pytest.approx(-0.5, abs=1e-12)
-    assert reference._closing_pressure(p[:-2], arc[:-2]) is None
-    assert reference._closing_pressure(np.concatenate([[0.0, 2.0, 1.0], trough + 0.6]), arc[1:]) is None
+    s = np.array([0.0, 1.2, 2.0, 2.6, 3.1, 4.6, 6.0, 6.5])
+    p = -0.5 + 0.05 * (s - 3.3) ** 2
+    p[0] = 0.01   # the start lies a little beyond the open state
+    assert reference._closing_pressure(p, s) == pytest.approx(-0.5, abs=1e-12)
+    assert reference._closing_pressure(p[:4], s[:4]) is None
+    assert reference._closing_pressure(p + 0.6, s) is None
 
 
-def test_a_pressure_path_that_cannot_reach_the_closing_pressure_keeps_the_opening_one(monkeypatch, templates):
+def test_a_monostable_palm_has_no_closing_path(monkeypatch, templates):
     import numpy as np
 
     d = np.linspace(0.0, 10.0, 41)
-    centre = {"d_mm": d, "F_N": np.sin(d), "stroke_mm": d, "rim_rot": 0.1 * d, "elements": 1}
-    short = {"d_mm": d[:9], "p_kPa": 2.0 * np.sin(d[:9]), "s_mm": d[:9], "elements": 1}
-    asked = []
+    # F rises to a peak and falls, but never below zero: no open state to close from
+    centre = {"d_mm": d, "F_N": np.sin(d) + 1.5, "stroke_mm": d, "rim_rot": 0.1 * d, "elements": 1}
+    short = {"d_mm": d[:9], "p_kPa": 2.0 * np.sin(d[:9]), "elements": 1}
 
-    def pressure(model, reach, closing=True):
-        asked.append(closing)
-        if closing:
-            raise AnalysisError("pressure path: no equilibrium beyond arc length 72 mm (the path turns too sharply)")
-        return dict(short)
+    def closing(*a):
+        raise AssertionError("traced a closing path without an open state")
 
     monkeypatch.setattr(reference, "palm_mesh", lambda *a: None)
     monkeypatch.setattr(reference, "palm_model", lambda *a: None)
     monkeypatch.setattr(reference, "palm_centre_path", lambda *a: centre)
-    monkeypatch.setattr(reference, "pressure_path", pressure)
+    monkeypatch.setattr(reference, "pressure_path", lambda *a: dict(short))
+    monkeypatch.setattr(reference, "closing_path", closing)
     run = reference._run(templates["gsg_paper"], None, 2, 1.0, 10.0, "wall", 1.0)
-    assert asked == [True, False]
-    assert run["metrics"]["closing_pressure_kPa"] is None
+    assert run["metrics"]["closing_pressure_kPa"] is None and run["closing"] is None
     assert run["metrics"]["opening_pressure_kPa"] == pytest.approx(2.0, rel=1e-2)  # the peak of 2 sin d
-    assert "turns too sharply" in run["pressure"]["closing_failed"]

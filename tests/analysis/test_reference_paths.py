@@ -4,7 +4,7 @@ template's reference metrics, bistability on a sliding rim, and mesh convergence
 import numpy as np
 import pytest
 
-from gsgcad.analysis.reference import palm_centre_path, pressure_path, reference_palm
+from gsgcad.analysis.reference import _open_state, palm_centre_path, pressure_path, reference_palm
 from gsgcad.analysis.reference_material import Hyperelastic, hyperelastic
 from gsgcad.analysis.reference_mesh import palm_mesh
 from gsgcad.analysis.reference_model import palm_model
@@ -71,6 +71,16 @@ def test_paper_template_reference_metrics(paper, templates):
     assert m["closing_pressure_kPa"] < 0
     assert shell["closing_pressure_kPa"] == pytest.approx(
         m["closing_pressure_kPa"], abs=(0.03 + err["closing_pressure_kPa"]) * m["opening_pressure_kPa"])
+    # the closing path starts from the palm-centre path's last state and crosses zero pressure at
+    # the open state that path found at zero force: one unloaded equilibrium, two loadings (the
+    # palm-centre path extrapolates to F = 0 linearly from up to 3 % of F_min: here, under the 15 mm
+    # sphere, its rim turn is 0.19 % off; with the bench's 1 mm one, d 0.24 % short)
+    closing = {k: np.asarray(v) for k, v in m["closing_path"].items()}
+    there = path_answer(d, F, {"rot": np.asarray(m["path"]["rim_rot"])})["stable_states"][0]
+    here = _open_state(closing)
+    assert here["d_mm"] == pytest.approx(-there["displacement"], rel=5e-3)
+    assert abs(np.degrees(here["rim_rot"])) == pytest.approx(m["finger_opening_deg"], rel=1e-12)
+    assert here["rim_rot"] == pytest.approx(there["record"]["rot"], rel=5e-3)
 
 
 @pytest.mark.slow
