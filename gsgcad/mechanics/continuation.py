@@ -252,6 +252,12 @@ _SAME_POINT = 1e-4  # critical points of one kind closer than this (relative arc
 _ASYMMETRIC = 1e-3  # |u − mirror(u)| / |u| above which a state is not symmetric
 _REVISIT = 1e-6  # critical points of one kind and index change this close (dimensionless) are the same
 _CLOSED = "closed"
+# A crossing that could not be refined inside an accepted step: on a fine shell mesh the step's
+# hyperplanes between its ends also cut other branches, and bracket points solved there (indices
+# 7-14 between states of index 1 and 0) turned into spurious minima (berry_small at 96 elements:
+# three in one step of its closing lobe, -0.131 kPa among them where the lobe's own minimum is
+# -0.127). The step is retried at half the length instead, down to `_MULTIPLE` of the first.
+_SHORTER = "shorter"
 _REJECT = 3.0  # a step whose predictor error is this many times the target is retried shorter
 _MULTIPLE = 1e-3  # steps (relative to the first) below which several eigenvalues may cross at once
 
@@ -423,6 +429,8 @@ class _Tracer:
         """
         arc, pb = self.arc, self.problem
         found = crossings(arc, cur.p, cur.t, cur.h, q, cur.s) if q.neg != cur.p.neg else []
+        if any(not c.refined for c in found) and cur.h > self.rules["multiple_h"]:
+            return _SHORTER
         if switch and cur.branch > 0 and pb.mirror is not None:
             mirrored = mirror_crossing(arc, cur.p, cur.t, cur.h, q, pb.mirror, cur.s, _ASYMMETRIC)
             if mirrored:  # what lies beyond it belongs to the mirror image of this branch
@@ -489,12 +497,15 @@ class _Tracer:
                 why = "the path turns too sharply" if got[1] else "the corrector did not converge"
                 return "failed", f"{why} at the smallest step, at {_where(pb, cur.p)}", None
             _, q, tq = got
-            steps += 1
-            self.steps += 1
             try:
                 moved = self._events(cur, q, trail, switch)
             except NoEquilibrium as e:
                 return "failed", f"{e}, in the step from {_where(pb, cur.p)}", None
+            if moved is _SHORTER:
+                cur.h *= 0.5
+                continue
+            steps += 1
+            self.steps += 1
             if moved is _CLOSED:
                 return "closed", f"the path closes on itself (a loop, back at {_where(pb, q)}) short of max_abs", None
             if moved is not None:

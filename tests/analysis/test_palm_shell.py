@@ -61,3 +61,17 @@ def test_the_closing_pressure_is_the_vacuum_that_snaps_the_open_state_closed(cas
     closing = m["closing_pressure_kPa"]
     assert closing is not None
     assert closing == pytest.approx(vacuum_from_open_state(spec, n), abs=1e-6 * m["opening_pressure_kPa"])
+
+
+@pytest.mark.parametrize(("case", "n", "load"), [("berry_small", 96, "pressure"), ("thick_deep", 32, "point")])
+def test_every_critical_point_on_a_fine_palm_path_is_refined_and_on_the_path(templates, case, n, load):
+    # Inside one accepted step, bracket points solved on the step's hyperplanes landed on other
+    # branches (indices up to 14 between states of index 1 and 0): berry_small's closing lobe at 96
+    # elements got three unrefined minima in a row (-0.1262, -0.1311, -0.1158 kPa), thick_deep's
+    # trough at 32 two (index 1 -> 9, 6 -> 0). Such a step is retried shorter.
+    spec = templates[case] if case in templates else hard_cases(templates["gsg_paper"])[case]
+    followed = trace_shell(shell_case(spec, n, load)).result.followed
+    limits = [c for c in followed.critical if c.kind in ("max", "min")]
+    assert limits and all(c.refined for c in followed.critical)
+    assert all(a.kind != b.kind for a, b in zip(limits, limits[1:]))  # maxima and minima alternate
+    assert all(abs(c.index[1] - c.index[0]) == 1 for c in limits)
