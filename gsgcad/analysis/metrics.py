@@ -128,3 +128,10 @@ def open_lobe(d: np.ndarray, p: np.ndarray, start: int, open_at: float) -> float
     while begin > start and p[begin - 1] < 0:
         begin -= 1
     return float(p[begin:end + 1].min())
+
+
+def vacuum_metrics(answer: dict) -> dict:
+    """Closing pressure (kPa, negative) of a vacuum path: the chamber pressure traced from the open
+    state falling below zero, to its first minimum, where the open palm gives way; None without one."""
+    low = next((c for c in answer["limit_points"] if c["kind"] == "min"), None)
+    return {"closing_pressure_kPa": None if low is None or low["load_factor"] >= 0 else low["load_factor"]}

@@ -14,7 +14,7 @@ import time
 from dataclasses import dataclass, field
 from importlib import resources
 
-from gsgcad.analysis.metrics import palm_centre_metrics, pressure_metrics
+from gsgcad.analysis.metrics import palm_centre_metrics, pressure_metrics, vacuum_metrics
 from gsgcad.analysis.palm_arch import arch_case
 from gsgcad.analysis.palm_shell import shell_case
 from gsgcad.errors import AnalysisError
@@ -48,8 +48,8 @@ def level_errors() -> dict:
 
 @dataclass(frozen=True)
 class LevelRun:
-    """One level at one resolution: metrics and the two answers they were read from (and, where
-    the solver kept them, the traced paths by load: 'point', 'pressure')."""
+    """One level at one resolution: metrics and the answers they were read from (and, where
+    the solver kept them, the traced paths by load: 'point', 'pressure', 'vacuum')."""
 
     level: str
     resolution: int
@@ -58,23 +58,35 @@ class LevelRun:
     pressure: dict | None
     wall_time_s: float
     traced: dict = field(default_factory=dict, compare=False, repr=False)
+    vacuum: dict | None = None  # the shell's vacuum path from the open state (the closing pressure's)
 
 
 def run_level(spec: GripperSpec, level: str, resolution: int, pressure: bool = True) -> LevelRun:
-    """Trace the palm-centre path (and the pressure path) with `level` at `resolution` elements."""
+    """Trace the palm-centre path (and the pressure path) with `level` at `resolution` elements.
+    Where the level's solver gives traced paths (the shell), the pressure path stops past the
+    opening pressure and the closing pressure comes from a vacuum path traced from the palm-centre
+    path's open state; the arch's pressure path runs on to the open state and gives both."""
     make, solve = LEVELS[level]
     t0 = time.perf_counter()
     answers, traced = {}, {}
-    for load, what in (("point", "palm-centre path"), ("pressure", "pressure path"))[:2 if pressure else 1]:
-        out = solve(make(spec, resolution, load))
+
+    def run(load, what, **start):
+        out = solve(make(spec, resolution, load), **start)
         if isinstance(out, ShellTrace):
             traced[load], out = out, shell_answer(out)
         if out["status"] != "ok":
             raise AnalysisError(f"{level} level, {resolution} elements, {what}: {out.get('message') or out['status']}")
         answers[load] = out
+
+    for load, what in (("point", "palm-centre path"), ("pressure", "pressure path"))[:2 if pressure else 1]:
+        run(load, what)
     metrics = palm_centre_metrics(answers["point"]) | (pressure_metrics(answers["pressure"]) if pressure else {})
+    if pressure and "point" in traced and metrics["bistable"]:
+        opened = min(traced["point"].result.stable_states, key=lambda e: abs(abs(e.control) - metrics["open_stroke_mm"]))
+        run("vacuum", "vacuum path from the open state", start=opened.u)
+        metrics["closing_pressure_kPa"] = vacuum_metrics(answers["vacuum"])["closing_pressure_kPa"]
     return LevelRun(level, resolution, metrics, answers["point"], answers.get("pressure"), time.perf_counter() - t0,
-                    traced)
+                    traced, answers.get("vacuum"))
 
 
 def richardson(coarse: dict, fine: dict, keys, scales: dict[str, str] | None = None) -> float:

@@ -3,7 +3,8 @@ the dome from the apex to the rim, a short solid link across the rim wall's bott
 wall up to the cap, which clamps it. The joints and fingers hang free below the rim (they turn
 with it and add no stiffness to the palm-centre path). Loads: 1 N at the apex pushing the dome
 towards eversion (−z), load factors in N; or 1 kPa chamber pressure on every wetted segment,
-load factors in kPa. Lengths mm, moduli MPa."""
+load factors in kPa, from the closed state past the opening pressure, or as a vacuum from the open
+state to where it gives way. Lengths mm, moduli MPa."""
 
 from __future__ import annotations
 
@@ -36,18 +37,19 @@ JUNCTION_BENDING = 0.7
 # F_open off (gsg_paper, near_border, thin_dome, thick_deep, berry_small, large_50; equal elements
 # and the fused stretch's share by angle: -2.5, -0.9, -9.2, -3.5, -2.2, -2.1 %), the opening
 # pressure +0.1, 0.0, -0.1, +0.1, +0.1, -0.2 % (+0.4, +0.1, +0.7, +0.3, +0.3, 0.0 %), the finger
-# opening +0.2 to +1.6 % (+0.5 to +4.8 %); the closing pressure about as far as before (-1.9 to
-# -2.4 % of the opening pressure; the thin dome's +12 %, a lobe it does not resolve at 16). Grading
-# towards the apex instead, where the point load sits, made every one of them worse. (The equal
+# opening +0.2 to +1.6 % (+0.5 to +4.8 %), the closing pressure -0.1 to -0.5 % of the opening
+# pressure (graded only). Grading towards the apex instead, where the point load sits, made every
+# one of them worse. (The equal
 # elements' numbers are the Kirchhoff wall's; the graded ones moved < 0.1 % with its shear.)
 RIM_GRADING = 0.5
 FUSED_SHARE = 2
-PRESSURE_MAX_ANGLE = 0.15  # rad, the pressure path's largest tangent turn in a step (see shell_case)
 
 
 def shell_case(spec: GripperSpec, dome_elements: int = 32, load: str = "point", harmonics: int | None = None) -> dict:
     """Shell case (gsgcad.mechanics.shell format) with `dome_elements` elements on the dome and the
-    rim wall meshed at about the same element length."""
+    rim wall meshed at about the same element length. `load`: "point" (1 N at the apex), "pressure"
+    (1 kPa in the chamber, to one step past the opening pressure) or "vacuum" (the same, traced
+    from the open state with the pressure falling below zero, up to where the palm gives way)."""
     m = palm_meridian(spec, 2)
     mat = material(spec.palm.material)
     w = m.rim_wall
@@ -115,12 +117,16 @@ def shell_case(spec: GripperSpec, dome_elements: int = 32, load: str = "point", 
         # differ by ~t/R = 6 %, but its surface tension |p| t/2 nearly cancels that at the snap
         # (opening pressure +0.1 to +0.3 % against the mid-surface load)
         case["loads"] = {"pressure": -KPA, "pressure_on": "skin"}
-        # Past the snap a thin dome's path ripples through lobes and comes back close to its own
-        # primary branch: with the tangent turning up to 0.25 rad a step (the default) the thin dome
-        # jumped onto it at 28 and 32 elements and never reached its open state (no closing
-        # pressure; the ladder's estimate unknown). 0.15 holds it at 16-64 elements; on the bench
-        # palms the metrics are unchanged (< 3e-3 of the closing pressure) for 20-30 % more steps.
-        case["solver"] = {"max_angle": PRESSURE_MAX_ANGLE}
+        # the opening pressure is the path's first maximum; the closing pressure is the vacuum
+        # path's, from the open state (load "vacuum"), so nothing past the snap is needed: a thin
+        # dome's path ripples on through seven lobes between unstable shapes
+        case["solver"] = {"until_limit": True}
+    elif load == "vacuum":
+        # the same chamber load, traced from the open state (`trace_shell(case, start=...)`) with the
+        # pressure falling below zero, up to its first minimum: where the open palm gives way
+        case["loads"] = {"pressure": -KPA, "pressure_on": "skin"}
+        case["solver"] = {"until_limit": True, "decreasing": True}
+        case["control"]["max_abs"] = 2 * case["control"]["max_abs"]  # it starts near the point path's end
     else:
         raise ValueError(f"unknown load {load!r}")
     if harmonics:

@@ -18,7 +18,8 @@ DOFS = {"x": 0, "y": 1, "r": 2}
 _KEYS = {"nodes", "elements", "supports", "springs", "load", "pressure", "control", "solver", "record"}
 _ELEMENT_KEYS = frozenset({"nodes", "E", "A", "I"})
 _SOLVER = {"tol": float, "step": float, "max_step": float, "max_steps": int, "max_angle": float,
-           "switch": bool, "max_switches": int}
+           "switch": bool, "max_switches": int, "until_limit": bool,
+           "decreasing": bool}
 
 
 @dataclass(frozen=True)

@@ -512,6 +512,8 @@ class _Tracer:
                 cur = moved
                 continue
             trail.add(cur.s + cur.h, cur.branch, q)
+            if o["until_limit"] and any(c.kind in ("max", "min") for c in trail.critical):
+                return "ok", "stopped past the first limit point (until_limit)", None
             # the predictor's error grows as h²: aim it at `predictor_error`, and never
             # grow a step whose Newton needed more than `target_iter` iterations
             grow = min(max(math.sqrt(o["predictor_error"] / max(q.first, 1e-300)), 0.5), 2.0)
@@ -597,17 +599,22 @@ _DEFAULTS = dict(
     max_angle=0.25,  # rad: largest turn of the tangent within one step
     switch=True,  # switch onto the real structure's branch at bifurcations
     max_switches=8,
+    until_limit=False,  # stop once the path has passed its first limit point
+    decreasing=False,  # leave the start with λ decreasing
 )
 
 
 def trace(problem: Problem, *, max_abs: float, **options) -> TraceResult:
-    """Follow the equilibrium path of `problem` from u0 (λ = 0, increasing λ first) until
+    """Follow the equilibrium path of `problem` from u0 (λ = 0, increasing λ first unless
+    `decreasing`) until
     |u[control]| passes max_abs.
 
     The primary path is traced first (every critical point refined, no switching); with
     `switch`, the followed path leaves it at its bifurcations (see ``_Tracer.follow``).
     Options (defaults in ``_DEFAULTS``): tol, step, max_step, min_step, max_steps, max_iter,
-    predictor_error, target_iter, max_angle, switch, max_switches.
+    predictor_error, target_iter, max_angle, switch, max_switches, until_limit (then the path ends,
+    status "ok", one step past its first limit point instead of at max_abs), decreasing (λ
+    decreases first: from a loaded structure's unloaded second state, the load reversed).
     Raises ValueError if the start is a mechanism (singular tangent) or the load does nothing.
     """
     unknown = set(options) - set(_DEFAULTS)
@@ -618,7 +625,7 @@ def trace(problem: Problem, *, max_abs: float, **options) -> TraceResult:
     u0 = np.zeros(problem.n) if problem.u0 is None else problem.u0
     p0 = tr.arc.start(u0)
     t0 = tr.arc.tangent(p0)
-    t0 = t0 if t0.lam > 0 else -t0
+    t0 = t0 if (t0.lam > 0) != o["decreasing"] else -t0
     ptrail = _Trail()
     ptrail.add(0.0, 0, p0)
     pstatus = tr.run(_Cursor(p0, t0, o["step"], 0.0, 0), ptrail, switch=False)[:2]

@@ -38,7 +38,9 @@ The shell case (a dict, e.g. parsed JSON; units mm, N, MPa, rad):
 - control: the dof whose magnitude ends the path at max_abs: "apex_z" (or
   "start_z"), "start_r", "end_rot", ... or {"node": i, "dof": "r" | "z" | "rot"};
   "rot" turns the meridian's tangent counter-clockwise in the (r, z) plane (rad).
-  The path starts unloaded and increases lam first.
+  The path starts unloaded and increases lam first (solver "decreasing": lam decreases first;
+  `trace_shell(case, start=u)` starts from another unloaded state u, e.g. another trace's stable
+  state; solver "until_limit": the path ends one step past its first limit point).
 - yeoh: the membrane is a Yeoh sheet in plane stress instead of a linear one: incompressible,
   or nearly so with bulk modulus K (the volumetric energy K (J - 1)^2 / 2, felupe's); E and nu
   are then not used, bending is linear at the law's small-strain modulus.
@@ -75,7 +77,7 @@ saying where and why, with what was found up to there.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -124,11 +126,17 @@ class ShellTrace:
     wall_time_s: float
 
 
-def trace_shell(case: dict) -> ShellTrace:
-    """Validate a case and trace its equilibrium path (no harmonic check)."""
+def trace_shell(case: dict, start: np.ndarray | None = None) -> ShellTrace:
+    """Validate a case and trace its equilibrium path (no harmonic check). `start`: the unloaded
+    state to start from instead of the undeformed shell (a stable state of another load's trace on
+    the same meridian and edges, `Equilibrium.u`: the free dofs)."""
     t0 = time.perf_counter()
     model, max_abs = build(case)
     problem = _problem(model, max_abs)
+    if start is not None:
+        if np.shape(start) != (problem.n,):
+            raise ValueError(f"start: expected {problem.n} free dofs, got shape {np.shape(start)}")
+        problem = replace(problem, u0=np.asarray(start, dtype=float))
     try:
         res = trace(problem, max_abs=max_abs, **model.solver)
     except ValueError as err:  # a mechanism at the start, or a load that does nothing

@@ -61,13 +61,13 @@ def test_analyze_checks_the_paths_its_ladder_traced(monkeypatch):
     traced = []
     real = palm.LEVELS["shell"][1]
 
-    def counting(case):
+    def counting(case, **start):
         traced.append(case["loads"].get("apex", "pressure"))
-        return real(case)
+        return real(case, **start)
 
     monkeypatch.setitem(palm.LEVELS, "shell", (palm.LEVELS["shell"][0], counting))
     monkeypatch.setattr(asymmetry, "trace_shell", counting)
     out, run, _ = analyze_module.analyze(BASE, level="shell", tolerance=0.05)
     runs = out["model"]["resolution"], out["model"]["compared_with_resolution"]
-    assert len(traced) == 2 * len(runs)  # two paths per ladder run, none for the check
+    assert len(traced) == 3 * len(runs)  # three paths per ladder run (point, pressure, vacuum), none for the check
     assert out["asymmetric_onset"]["pressure"]["n"] == 3

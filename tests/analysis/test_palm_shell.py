@@ -1,17 +1,15 @@
 """The palm's shell case: its rim wall's physical transverse shear and its pressure path's step
 limit keep the pressure path whole; its closing pressure is the open state's."""
 
-from dataclasses import replace
-
+import numpy as np
 import pytest
 
 from gsgcad.analysis.bench import hard_cases
 from gsgcad.analysis.metrics import pressure_metrics
+from gsgcad.analysis.palm import run_level
 from gsgcad.analysis.palm_shell import shell_case
 from gsgcad.mechanics import analyze_shell
-from gsgcad.mechanics.continuation import trace
-from gsgcad.mechanics.shell import _problem, trace_shell
-from gsgcad.mechanics.shell_model import build
+from gsgcad.mechanics.shell import trace_shell
 from gsgcad.spec import load_spec
 from tests.conftest import ROOT
 
@@ -21,46 +19,43 @@ def test_the_everted_thick_palm_under_pressure_does_not_fold_at_its_sheared_rim(
     # wall just above the block kinked into a one-element shear hinge (shear 0.5, curvature
     # 1.6/mm) at 5.8 kPa past the open state, and the path folded back and wandered for 2000 steps
     spec = hard_cases(load_spec(ROOT / "templates" / "gsg_paper.yaml"))["thick_deep"]
-    answer = analyze_shell(shell_case(spec, 64, "pressure"))
+    case = shell_case(spec, 64, "pressure")
+    case["solver"] = {"max_angle": 0.15}  # the whole path, on past the open state
+    answer = analyze_shell(case)
     assert answer["status"] == "ok"
     open_at = max(-s["displacement"] for s in answer["stable_states"])
     assert open_at > 15.0  # the everted state
     assert all(-c["displacement"] < open_at for c in answer["limit_points"])
 
 
-def vacuum_from_open_state(spec, n: int) -> float:
-    """The vacuum (kPa, negative) at which the shell's open state gives way, found without the
-    pressure path: the palm-centre path's open state, loaded from there by a growing vacuum (the
-    pressure case's load reversed) up to its first limit point."""
-    point = trace_shell(shell_case(spec, n, "point"))
-    open_state = max(point.result.stable_states, key=lambda e: abs(e.control))
-    model, max_abs = build(shell_case(spec, n, "pressure"))
-    problem = _problem(model, max_abs)
-    vacuum = replace(problem, u0=open_state.u, assemble=lambda u, lam: problem.assemble(u, -lam),
-                     load=lambda u: -problem.load(u), corrector=None, refiner=None, stepper=None,
-                     zero_loader=None)
-    res = trace(vacuum, max_abs=max_abs, max_steps=200, switch=False, max_angle=0.15)
-    return -next(c.lam for c in res.primary.critical if c.kind == "max")
-
-
 @pytest.mark.parametrize(("case", "n"), [("gsg_paper", 16), ("thin_dome", 28), ("thin_dome", 32)])
 def test_the_closing_pressure_is_the_vacuum_that_snaps_the_open_state_closed(case, n):
-    # The pressure path passes other unloaded shapes past its opening pressure before the open
-    # state (gsg_paper's shell two lobes, -0.26 and -0.145 kPa; the thin dome's seven): the closing
-    # pressure is the lobe ending at the open state, where a vacuum applied to the open palm makes
-    # it give way. The thin dome at 28 and 32: with steps turning the tangent up to 0.25 rad its path
-    # came back from its post-snap lobes onto its own primary branch and ran off through the closed
-    # state, no open state, no closing pressure.
+    # The ladder traces the vacuum from the palm-centre path's open state to where it gives way.
+    # Independently: the whole pressure path from the closed state passes other unloaded shapes past
+    # its opening pressure before the open state (gsg_paper's shell two lobes, -0.26 and -0.149 kPa;
+    # the thin dome's seven) and then the open state itself; its lobe ending there is the same
+    # limit point. (With steps turning the tangent up to 0.25 rad the thin dome's whole path at 28
+    # and 32 came back from its post-snap lobes onto its own primary branch and ran off through the
+    # closed state: 0.15 here.) The first lobe past the opening pressure is not it.
     base = load_spec(ROOT / "templates" / "gsg_paper.yaml")
     spec = base if case == "gsg_paper" else hard_cases(base)[case]
-    answer = analyze_shell(shell_case(spec, n, "pressure"))
+    run = run_level(spec, "shell", n)
+    whole = shell_case(spec, n, "pressure")
+    whole["solver"] = {"max_angle": 0.15}
+    answer = analyze_shell(whole)
     assert answer["status"] == "ok"
     m = pressure_metrics(answer)
     # both limit points are refined, to ~1e-6 of the opening pressure (the scale the closing
     # pressure's error is measured on; the thin dome's closing pressure is 3 % of it)
-    closing = m["closing_pressure_kPa"]
-    assert closing is not None
-    assert closing == pytest.approx(vacuum_from_open_state(spec, n), abs=1e-6 * m["opening_pressure_kPa"])
+    assert m["closing_pressure_kPa"] is not None
+    assert run.metrics["closing_pressure_kPa"] == pytest.approx(m["closing_pressure_kPa"], abs=1e-6 * m["opening_pressure_kPa"])
+    assert run.metrics["opening_pressure_kPa"] == pytest.approx(m["opening_pressure_kPa"], rel=1e-6)
+    p = np.asarray(answer["path"]["load_factor"])
+    below = int(np.argmax((p < 0) & (np.arange(p.size) > int(np.argmax(p > 0.9 * m["opening_pressure_kPa"])))))
+    first = below + int(np.argmax(p[below:] >= 0))  # the first negative lobe past the opening pressure
+    assert p[below:first].min() < m["closing_pressure_kPa"] - 0.05 * m["opening_pressure_kPa"]  # deeper, elsewhere
+    # the ladder's pressure path stops one step past the opening pressure
+    assert -min(run.pressure["path"]["displacement"]) < 0.5 * spec.palm.dome_rise
 
 
 @pytest.mark.parametrize(("case", "n", "load"), [("berry_small", 96, "pressure"), ("thick_deep", 32, "point")])

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from gsgcad.mechanics import analyze_shell
+from gsgcad.mechanics.shell import trace_shell
 
 from .shell_caps import cap_case, rise_parameter_angle
 
@@ -46,3 +47,23 @@ def test_everted_state_is_checked_against_non_axisymmetric_modes():
 def test_clamped_cap_does_not_hold_its_inverted_state():
     answer, _ = _push_apex(8.0, 0.3, "clamped")
     assert answer["stable_states"] == []
+
+
+def test_traced_back_from_the_everted_state_the_cap_gives_way_at_the_paths_trough():
+    # `start` + solver `decreasing`/`until_limit`: from the everted (second) stable state the apex
+    # load reversed, the path meets the first path's trough (its lobe ends at this state) and stops
+    # one step past it: the same limit point, reached from the other side, for a few steps
+    alpha = rise_parameter_angle(6.0, R_OVER_T, 0.3)
+    rise = R_OVER_T * (1.0 - np.cos(alpha))
+    case = cap_case(alpha, R_OVER_T, 80, 0.3, edge="roller", loads={"apex": -1.0}, max_abs=2.3 * rise)
+    whole = trace_shell(case).result
+    (everted,) = whole.stable_states
+    trough = min(c.lam for c in whole.followed.critical if c.kind == "min")
+    back = trace_shell(case | {"solver": {"decreasing": True, "until_limit": True}}, start=everted.u).result
+    assert back.status == "ok" and back.followed.lam[1] < 0
+    limits = [c for c in back.followed.critical if c.kind in ("max", "min")]
+    # two refinements of one point, from either side: 1.6e-7 apart
+    assert [c.kind for c in limits] == ["min"] and limits[0].lam == pytest.approx(trough, rel=1e-6)
+    assert back.followed.s.size < 0.5 * whole.followed.s.size
+    with pytest.raises(ValueError, match="start: expected"):
+        trace_shell(case, start=everted.u[:-1])
