@@ -119,7 +119,7 @@ def _cmd_analyze(args) -> int:
     if args.plot:
         from gsgcad.report.palm_plot import plot_palm
 
-        plot_palm(result, run.point, args.plot)
+        plot_palm(result, run.point, args.plot, run.pressure, run.vacuum)
     if args.json:
         print(json.dumps(result, indent=2))
     else:

@@ -77,7 +77,7 @@ def make(spec: GripperSpec, output: str | Path, spec_file: str | Path | None = N
         img.mkdir()
         images = {k: f"images/{v}" for k, v in
                   gripper_images(spec, parts, analysis.get("finger_opening_deg"), img).items()}
-        plot_palm(analysis, run.point, str(img / "path.png"))
+        plot_palm(analysis, run.point, str(img / "path.png"), run.pressure, run.vacuum)
         images["path"] = "images/path.png"
         for cs in stages:
             name = f"stage{cs.stage.number}"

@@ -1,5 +1,7 @@
 """The palm-centre path as a designer wants to see it: force against travel with the critical
-points and the stable states, and the stored energy beneath (matplotlib Agg)."""
+points and the stable states, the stored energy beneath, and, where they were traced, the pump's
+two paths: the chamber pressure from the closed state to the opening pressure, and the vacuum from
+the open state to the closing pressure (matplotlib Agg)."""
 
 from __future__ import annotations
 
@@ -11,8 +13,10 @@ import numpy as np  # noqa: E402
 from scipy.integrate import cumulative_trapezoid  # noqa: E402
 
 
-def plot_palm(result: dict, point_answer: dict, path: str) -> None:
-    """PNG: F (N) and energy (mJ) against the palm centre's travel towards the open state (mm)."""
+def plot_palm(result: dict, point_answer: dict, path: str, pressure: dict | None = None,
+              vacuum: dict | None = None) -> None:
+    """PNG: F (N) and energy (mJ) against the palm centre's travel towards the open state (mm), and
+    the chamber pressure (kPa) of the `pressure` and `vacuum` answers (path load factors in kPa)."""
     d = -np.asarray(point_answer["path"]["displacement"], float)
     F = np.asarray(point_answer["path"]["load_factor"], float)
     stable = np.asarray(point_answer["path"]["stable"], bool)
@@ -20,8 +24,10 @@ def plot_palm(result: dict, point_answer: dict, path: str) -> None:
         # past the open state the everted dome only stiffens: show the snap, not that wall
         keep = d <= 1.15 * result["open_stroke_mm"]
         d, F, stable = d[keep], F[keep], stable[keep]
-    fig, (ax, ae) = plt.subplots(2, 1, figsize=(7.0, 6.4), dpi=120, sharex=True,
-                                 gridspec_kw={"height_ratios": [2, 1]})
+    pump = [a for a in (pressure, vacuum) if a is not None]
+    fig, axes = plt.subplots(2 + bool(pump), 1, figsize=(7.0, 6.4 + 2.4 * bool(pump)), dpi=120, sharex=True,
+                             gridspec_kw={"height_ratios": [2, 1] + [1.2] * bool(pump)})
+    ax, ae = axes[:2]
     # one line per style, NaN where the other style runs, so dashes keep their rhythm
     both = np.r_[stable[:-1] & stable[1:], False]
     solid = np.where(both | np.r_[False, both[:-1]], F, np.nan)
@@ -47,7 +53,23 @@ def plot_palm(result: dict, point_answer: dict, path: str) -> None:
     energy = cumulative_trapezoid(F, d, initial=0.0)
     ae.plot(d, energy, color="C5")
     ae.set_ylabel("stored energy (mJ)")
-    ae.set_xlabel("palm-centre travel towards the open state (mm)")
+    if pump:
+        ap = axes[2]
+        for answer, label, key, colour in ((pressure, "pressure from the closed state", "opening_pressure_kPa", "C3"),
+                                           (vacuum, "vacuum from the open state", "closing_pressure_kPa", "C1")):
+            if answer is None:
+                continue
+            dp = -np.asarray(answer["path"]["displacement"], float)
+            p = np.asarray(answer["path"]["load_factor"], float)
+            ap.plot(dp, p, color=colour, lw=1.6, label=label)
+            if result.get(key) is not None:
+                i = int(np.argmin(np.abs(p - result[key])))
+                ap.plot(dp[i], p[i], "v" if key.startswith("opening") else "^", color=colour, ms=8,
+                        label=f"{key.split('_')[0]} pressure {result[key]:.3g} kPa")
+        ap.axhline(0, color="k", lw=0.5)
+        ap.set_ylabel("chamber pressure (kPa)")
+        ap.legend(fontsize=8)
+    axes[-1].set_xlabel("palm-centre travel towards the open state (mm)")
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)

@@ -114,3 +114,18 @@ def test_paper_grasp_with_the_palms_own_drive(templates):
     assert 5.0 <= held["sphere_30"].holding_force_N <= 20.0
     assert held["sphere_30"].grasp_mode == "cage"
     assert 0 < held["cube_30"].holding_force_N < 0.6 * held["sphere_30"].holding_force_N
+
+
+def test_the_palm_plot_shows_the_pumps_paths_when_they_were_traced(templates, tmp_path):
+    import matplotlib.image as mpimg
+
+    from gsgcad.analysis.analyze import analyze
+    from gsgcad.report.palm_plot import plot_palm
+
+    result, run, _ = analyze(templates["gsg_paper"], level="shell", tolerance=0.05)
+    plot_palm(result, run.point, str(tmp_path / "with.png"), run.pressure, run.vacuum)
+    plot_palm(result, run.point, str(tmp_path / "without.png"))
+    assert run.pressure is not None and run.vacuum is not None
+    # a third panel, the chamber pressure: 2.4 in more at 120 dpi
+    heights = [mpimg.imread(tmp_path / f).shape[0] for f in ("with.png", "without.png")]
+    assert heights == [1056, 768]
