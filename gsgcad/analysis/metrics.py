@@ -22,15 +22,13 @@ class SnapReading:
     """The extremes of one path: first maximum, the minimum after it, the open stable state.
 
     peak, trough: load factors (None when the path has no maximum / no later minimum);
-    open_at: travel of the first stable zero-load state after the peak (None if there is none);
-    refined: peak and trough are refined critical points, not path samples."""
+    open_at: travel of the first stable zero-load state after the peak (None if there is none)."""
 
     peak: float | None
     peak_travel: float | None
     trough: float | None
     trough_travel: float | None
     open_at: float | None
-    refined: bool
 
 
 def read_path(answer: dict, sign: float = -1.0) -> tuple[np.ndarray, np.ndarray, SnapReading]:
@@ -50,21 +48,18 @@ def read_path(answer: dict, sign: float = -1.0) -> tuple[np.ndarray, np.ndarray,
         if hits.size:
             index[hits[0]] = c
     if not index:
-        return d, F, SnapReading(None, None, None, None, None, False)
+        return d, F, SnapReading(None, None, None, None, None)
     i_peak = min(index)
     opens = [sign * s["displacement"] for s in answer["stable_states"] if sign * s["displacement"] > d[i_peak]]
     open_at = min(opens) if opens else None
     end = len(F) if open_at is None else int(np.searchsorted(np.maximum.accumulate(d), open_at)) + 1
     seg = slice(i_peak, max(end, i_peak + 1))
     i_tr = i_peak + int(np.argmin(F[seg]))
-    critical_samples = set(index) | {
-        int(i) for c in answer["limit_points"] if c["kind"] == "min"
-        for i in np.flatnonzero((F == c["load_factor"]) & (d == sign * c["displacement"]))}
     has_trough = i_tr > i_peak and F[i_tr] < F[i_peak]
     return d, F, SnapReading(
         peak=float(F[i_peak]), peak_travel=float(d[i_peak]),
         trough=float(F[i_tr]) if has_trough else None, trough_travel=float(d[i_tr]) if has_trough else None,
-        open_at=open_at, refined=bool(index[i_peak].get("refined", True)) and (not has_trough or i_tr in critical_samples))
+        open_at=open_at)
 
 
 def _barrier(d: np.ndarray, F: np.ndarray, d_open: float) -> float:
