@@ -16,7 +16,6 @@ from dataclasses import dataclass
 import numpy as np
 
 
-
 @dataclass(frozen=True)
 class SnapReading:
     """The extremes of one path: first maximum, the minimum after it, the open stable state.

@@ -10,12 +10,12 @@ as for the other levels) with the paths and the model's accuracy. Lengths mm, fo
 kPa, energies mJ. The displacement d is the mid-surface apex's, positive downwards; F > 0 pushes the
 palm centre down (towards open), F < 0 holds it back (the object pushing up). The finger opening is
 the rim's rotation at the open state, read as the turn of the line across the rim block's bottom
-(the shell level's rim rotation). The closing pressure is the pressure path's minimum past the
-opening pressure's limit point (the path stops just past it). The closing pressure is the vacuum
-that snaps the open state closed (DESIGN.md §2): from the palm-centre path's last state, next to
-the open state, the spheres are let go and the chamber pressure holds the apex; the path then runs
-back towards the closed state, the pressure falling below zero, to its minimum (a limit point:
-beyond it the open palm snaps closed). Past the opening pressure the pressure path itself passes
+(the shell level's rim rotation), where the closing path below crosses zero pressure. The opening
+pressure is the pressure path's limit point (the path stops just past it). The closing pressure is
+the vacuum that snaps the open state closed (DESIGN.md §2): from the palm-centre path's last state,
+next to the open state, the spheres are let go and the chamber pressure holds the apex; the path
+runs on to the open state, then back towards the closed state, the pressure falling below zero, to
+its minimum (a limit point: beyond it the open palm snaps closed). Past the opening pressure the pressure path itself passes
 other unloaded shapes (the shell level's thin dome through seven negative lobes) whose lobes are
 on unstable parts of the path: the first of them is no closing pressure (gsg_paper: -0.26 kPa
 there, -0.145 from the open state, shell level).
@@ -23,8 +23,9 @@ there, -0.145 from the open state, shell level).
 Accuracy: each path is also run at half the resolution (and a quarter, when that is whole). With
 three resolutions the convergence order of each metric is measured; with two, p = 1 is assumed
 (what the slow metrics show: on the paper template over resolutions 8, 4, 2 the measured orders
-are 2.7 for the opening force, but 0.97 for F_min, 0.71 for the opening pressure, 0.95 for the
-closing pressure and 0.93 for the finger opening; over 4, 2, 1 F_min's was 0.55; the opening
+are 2.7 for the opening force, but 0.97 for F_min, 0.71 for the opening pressure, 1.1 for the
+closing pressure (0.95 as the first lobe's, before session 7) and 1.0 for the finger opening; over
+4, 2, 1 F_min's was 0.55; the opening
 pressure's 0.71 is partly the coarse read below: read finely, 1.2 over 4, 2, 1). The change
 between the two finest, divided by 2^p - 1 and relative to the metric (F_min: to F_open), is the
 metric's entry in `rel_error_by_metric`; `estimated_rel_error` is their maximum. What is slow is
@@ -32,8 +33,8 @@ the chamber's re-entrant corner where the dome's chamber-side skin meets the wal
 singular; on the paper template the gap between skin and wall is 28°, nearly a crack, so ~h^1 is
 what uniform refinement can give). A mesh graded towards it (`grading`) fixes the opening pressure
 but not the metrics of the open state (paper template, grading 3 over 4, 2, 1: the opening pressure
-1.8040, 1.7952, 1.7927 kPa, order 1.8, error 0.05 %; the closing pressure −0.2623, −0.2663,
-−0.2694 kPa, order 0.4; graded through the whole thickness, as before the grading blended into
+1.8040, 1.7952, 1.7927 kPa, order 1.8, error 0.05 %; the closing pressure, then the first lobe's,
+−0.2623, −0.2663, −0.2694 kPa, order 0.4; graded through the whole thickness, as before the grading blended into
 equal layers, F_min went −0.0870, −0.0889, −0.0916 N, its changes growing, in 3300 s); the
 contact is not it (the closing pressure has none), so it is not the default. The axisymmetric
 model cannot show the non-axisymmetric bifurcations of thin caps (the shell level checks those).
@@ -41,7 +42,8 @@ The metrics are read off the sampled paths by a parabola through three samples; 
 path's samples are coarse across its opening peak, which puts the opening pressure about 0.15 %
 high (uniform 1, 2, 4: 1.8416, 1.8164, 1.8055 kPa against 1.8385, 1.8135, 1.8028 with the steps
 shrunk to 1/16 across each extremum of the pressure, which also gives the numbers above; that step
-control is not kept: at resolution 8 it lost the fold past the snap, so the closing pressure).
+control is not kept: at resolution 8 it lost the fold past the snap, which the first-lobe closing
+pressure then needed).
 """
 
 from __future__ import annotations
