@@ -110,6 +110,9 @@ def shell_case(spec: GripperSpec, dome_elements: int = 32, load: str = "point", 
     }
     if load == "point":
         case["loads"] = {"apex": -1.0}
+        # every metric of this path lies at or before the open state; past it the everted dome only
+        # stiffens (a monostable palm's path runs on to the control's end)
+        case["solver"] = {"until_open": True}
     elif load == "pressure":
         # the meridian runs outwards from the apex then up the wall: its left is the chamber side,
         # and chamber pressure pushes away from the chamber, hence negative. The air presses on the

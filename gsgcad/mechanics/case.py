@@ -19,7 +19,7 @@ _KEYS = {"nodes", "elements", "supports", "springs", "load", "pressure", "contro
 _ELEMENT_KEYS = frozenset({"nodes", "E", "A", "I"})
 _SOLVER = {"tol": float, "step": float, "max_step": float, "max_steps": int, "max_angle": float,
            "switch": bool, "max_switches": int, "until_limit": bool,
-           "decreasing": bool}
+           "until_open": bool, "decreasing": bool}
 
 
 @dataclass(frozen=True)

@@ -262,6 +262,12 @@ _REJECT = 3.0  # a step whose predictor error is this many times the target is r
 _MULTIPLE = 1e-3  # steps (relative to the first) below which several eigenvalues may cross at once
 
 
+def _opened(trail: _Trail) -> bool:
+    """The trail has passed a load maximum and, after it, a stable (index 0) unloaded state."""
+    top = next((c.s for c in trail.critical if c.kind == "max"), None)
+    return top is not None and any(s > top and e.index == 0 for s, e in trail.zero_load)
+
+
 def _symmetry(problem: Problem, modes: np.ndarray) -> str | None:
     """Symmetry of a critical mode; for a multiple point, of each mode class its null space holds."""
     if problem.mirror is None:
@@ -514,6 +520,8 @@ class _Tracer:
             trail.add(cur.s + cur.h, cur.branch, q)
             if o["until_limit"] and any(c.kind in ("max", "min") for c in trail.critical):
                 return "ok", "stopped past the first limit point (until_limit)", None
+            if o["until_open"] and _opened(trail):
+                return "ok", "stopped past the open state (until_open)", None
             # the predictor's error grows as h²: aim it at `predictor_error`, and never
             # grow a step whose Newton needed more than `target_iter` iterations
             grow = min(max(math.sqrt(o["predictor_error"] / max(q.first, 1e-300)), 0.5), 2.0)
@@ -600,6 +608,7 @@ _DEFAULTS = dict(
     switch=True,  # switch onto the real structure's branch at bifurcations
     max_switches=8,
     until_limit=False,  # stop once the path has passed its first limit point
+    until_open=False,  # stop once it has passed its first load maximum and then a stable unloaded state
     decreasing=False,  # leave the start with λ decreasing
 )
 
@@ -613,8 +622,10 @@ def trace(problem: Problem, *, max_abs: float, **options) -> TraceResult:
     `switch`, the followed path leaves it at its bifurcations (see ``_Tracer.follow``).
     Options (defaults in ``_DEFAULTS``): tol, step, max_step, min_step, max_steps, max_iter,
     predictor_error, target_iter, max_angle, switch, max_switches, until_limit (then the path ends,
-    status "ok", one step past its first limit point instead of at max_abs), decreasing (λ
-    decreases first: from a loaded structure's unloaded second state, the load reversed).
+    status "ok", one step past its first limit point instead of at max_abs), until_open (one step
+    past the first stable unloaded state beyond its first load maximum: a snap-through's open
+    state), decreasing (λ decreases first: from a loaded structure's unloaded second state, the
+    load reversed).
     Raises ValueError if the start is a mechanism (singular tangent) or the load does nothing.
     """
     unknown = set(options) - set(_DEFAULTS)

@@ -40,7 +40,8 @@ The shell case (a dict, e.g. parsed JSON; units mm, N, MPa, rad):
   "rot" turns the meridian's tangent counter-clockwise in the (r, z) plane (rad).
   The path starts unloaded and increases lam first (solver "decreasing": lam decreases first;
   `trace_shell(case, start=u)` starts from another unloaded state u, e.g. another trace's stable
-  state; solver "until_limit": the path ends one step past its first limit point).
+  state; solver "until_limit": the path ends one step past its first limit point, "until_open":
+  one step past the first stable unloaded state beyond its first load maximum).
 - yeoh: the membrane is a Yeoh sheet in plane stress instead of a linear one: incompressible,
   or nearly so with bulk modulus K (the volumetric energy K (J - 1)^2 / 2, felupe's); E and nu
   are then not used, bending is linear at the law's small-strain modulus.

@@ -67,3 +67,16 @@ def test_traced_back_from_the_everted_state_the_cap_gives_way_at_the_paths_troug
     assert back.followed.s.size < 0.5 * whole.followed.s.size
     with pytest.raises(ValueError, match="start: expected"):
         trace_shell(case, start=everted.u[:-1])
+
+
+def test_a_path_until_its_open_state_stops_there_with_the_same_metrics():
+    alpha = rise_parameter_angle(6.0, R_OVER_T, 0.3)
+    rise = R_OVER_T * (1.0 - np.cos(alpha))
+    case = cap_case(alpha, R_OVER_T, 80, 0.3, edge="roller", loads={"apex": -1.0}, max_abs=2.3 * rise)
+    whole = trace_shell(case).result
+    short = trace_shell(case | {"solver": {"until_open": True}}).result
+    (everted,) = whole.stable_states
+    assert short.status == "ok" and [e.control for e in short.stable_states] == [everted.control]
+    assert [(c.kind, c.lam) for c in short.followed.critical] == [(c.kind, c.lam) for c in whole.followed.critical]
+    assert abs(short.followed.control[-1]) < abs(whole.followed.control[-1])  # it ended sooner
+    assert short.followed.s.size < whole.followed.s.size
