@@ -24,23 +24,35 @@ WAVES = range(2, 9)  # the bench's palms bifurcate into n = 2, 3 or 6 waves
 
 
 def asymmetric_onset(spec: GripperSpec, resolution: int, pressure: bool = True, traced: dict | None = None) -> dict:
-    """For each path: the first wave number n the palm bifurcates into before the path's maximum,
-    the load there and its fraction of the axisymmetric maximum (None where it opens
-    axisymmetrically), with the model that found it. `traced`: the shell's paths at this
-    resolution already traced (`palm.LevelRun.traced`), by load; a path not there is traced here."""
+    """For each path: the first wave number n the palm bifurcates into before the path's first
+    limit point, the load there and its fraction of the axisymmetric limit (None where it opens
+    axisymmetrically), with the model that found it: the palm-centre and pressure paths' opening,
+    and with the pressure, the vacuum path's closing from the open state (None for a palm with no
+    open state). `traced`: the shell's paths at this resolution already traced
+    (`palm.LevelRun.traced`), by load; a path not there is traced here."""
     t0 = time.perf_counter()
-    out = {}
-    for load in ("point", "pressure") if pressure else ("point",):
-        path = (traced or {}).get(load) or trace_shell(shell_case(spec, resolution, load))
+    out, paths = {}, {}
+    for load in ("point", "pressure", "vacuum") if pressure else ("point",):
+        path = (traced or {}).get(load)
+        if path is None and load == "vacuum":
+            opened = paths["point"].result.stable_states
+            if not opened:
+                out[load] = None
+                continue
+            start = max(opened, key=lambda e: abs(e.control)).u
+            path = trace_shell(shell_case(spec, resolution, load), start=start)
+        path = path or trace_shell(shell_case(spec, resolution, load))
+        paths[load] = path
         res = path.result
         if res.status != "ok":
             raise AnalysisError(f"shell level, {resolution} elements, {load} path with the cos(n theta) check: "
                                 f"{res.message or res.status}")
         found = harmonic_check(path, WAVES, until_first_max=True)
-        top = next((c.lam for c in res.followed.limit_points if c.kind == "max"), None)
+        top = next((c.lam for c in res.followed.limit_points if c.kind in ("max", "min")), None)
         n = found["n"]
+        key = "fraction_of_closing" if load == "vacuum" else "fraction_of_opening"
         out[load] = {"n": n, "load": None if n is None else found["load_factor"],
-                     "fraction_of_opening": None if n is None or top is None else found["load_factor"] / top,
+                     key: None if n is None or top is None else found["load_factor"] / top,
                      "refined": found["refined"]}
     out["model"] = {"level": "shell", "resolution": resolution, "checked_n": [WAVES.start, WAVES.stop - 1],
                     "wall_time_s": time.perf_counter() - t0}

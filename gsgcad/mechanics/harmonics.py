@@ -118,9 +118,11 @@ def _unstable(model: ShellModel, path, i: int, live: list[int]) -> list[int]:
 
 
 def _first_max(lam: np.ndarray) -> int:
-    """Index of the sample just past the path's first load maximum (its last sample if none)."""
-    down = np.flatnonzero(np.diff(lam) < 0)
-    return int(down[0]) + 1 if down.size else lam.size - 1
+    """Index of the sample just past the path's first load maximum (its last sample if none); on a
+    path whose load falls first (a vacuum from an everted state), its first minimum."""
+    step = np.diff(lam)
+    turn = np.flatnonzero(np.sign(step) == -np.sign(step[0])) if step.size and step[0] != 0 else np.array([])
+    return int(turn[0]) + 1 if turn.size else lam.size - 1
 
 
 def _bisected(model: ShellModel, path, live: list[int], last: int) -> list[int]:
@@ -145,7 +147,8 @@ def first_bifurcation(model: ShellModel, problem, path, waves: range, tol: float
     eigenvalue, at equilibria re-solved (continuation's corrector) on hyperplanes
     across the chord between the two samples.  The earliest crossing wins.  A
     wave number already unstable at the start (a mechanism) is not followed.
-    `until_first_max`: only up to the sample past the first load maximum, the step
+    `until_first_max`: only up to the sample past the first load maximum (minimum, where the load
+    falls first), the step
     found by bisection (about log2 of the samples tested instead of all of them):
     the onset of an asymmetric opening.
     """

@@ -28,6 +28,11 @@ def onset_lines(result: dict) -> list[str]:
             out.append(f"uneven opening: cos {o['n']}θ bifurcation at {o['load']:.4g} {unit}, "
                        f"{o['fraction_of_opening']:.1%} of the axisymmetric {label} (shell check; "
                        f"a real palm starts to open unevenly there)")
+    o = onset.get("vacuum")
+    if o and o["n"] is not None:
+        out.append(f"uneven closing: cos {o['n']}θ bifurcation at {o['load']:.4g} kPa, "
+                   f"{o['fraction_of_closing']:.1%} of the axisymmetric closing pressure (shell check; "
+                   f"under vacuum the open palm starts to close unevenly there)")
     return out
 
 

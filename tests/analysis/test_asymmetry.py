@@ -71,3 +71,34 @@ def test_analyze_checks_the_paths_its_ladder_traced(monkeypatch):
     runs = out["model"]["resolution"], out["model"]["compared_with_resolution"]
     assert len(traced) == 3 * len(runs)  # three paths per ladder run (point, pressure, vacuum), none for the check
     assert out["asymmetric_onset"]["pressure"]["n"] == 3
+
+
+def test_the_vacuum_path_from_the_open_state_is_checked_too_and_closes_the_paper_palm_axisymmetrically():
+    import numpy as np
+
+    from gsgcad.analysis.palm import run_level
+    from gsgcad.mechanics.harmonics import _first_max
+    from gsgcad.mechanics.shell import harmonic_check
+
+    # the bisection's end on a path whose load falls first is the sample past its first minimum
+    assert _first_max(np.array([0.0, -1.0, -2.0, -1.5, -0.5])) == 3
+    assert _first_max(np.array([0.0, 1.0, 2.0, 1.5])) == 3
+    run = run_level(BASE, "shell", 16)
+    onset = asymmetric_onset(BASE, 16, True, run.traced)
+    assert asymmetric_onset(BASE, 16)["vacuum"] == onset["vacuum"]  # traced here from the open state alike
+    # every sample of the vacuum path, scanned: no cos(n theta) mode sets in before it gives way
+    assert onset["vacuum"]["n"] is None and harmonic_check(run.traced["vacuum"], WAVES)["n"] is None
+    assert set(onset["vacuum"]) == {"n", "load", "fraction_of_closing", "refined"}
+
+
+def test_the_summary_says_where_the_palm_opens_or_closes_unevenly():
+    from gsgcad.report.analysis_text import onset_lines
+
+    onset = {"point": {"n": None}, "pressure": {"n": 3, "load": 1.73, "fraction_of_opening": 0.95},
+             "vacuum": {"n": 4, "load": -0.13, "fraction_of_closing": 0.9}}
+    lines = onset_lines({"asymmetric_onset": onset})
+    assert lines == ["uneven opening: cos 3θ bifurcation at 1.73 kPa, 95.0% of the axisymmetric opening pressure "
+                     "(shell check; a real palm starts to open unevenly there)",
+                     "uneven closing: cos 4θ bifurcation at -0.13 kPa, 90.0% of the axisymmetric closing pressure "
+                     "(shell check; under vacuum the open palm starts to close unevenly there)"]
+    assert onset_lines({"asymmetric_onset": onset | {"vacuum": None}}) == lines[:1]
