@@ -76,21 +76,10 @@ def finger_sector(spec: GripperSpec, azimuth: float, z0: float, z1: float) -> Ma
     return finger_wedge(spec, azimuth, z0, z1) ^ outer_cylinder(spec, z0, z1)
 
 
-def joint_box(spec: GripperSpec, z_top: float | None = None) -> np.ndarray:
-    """A joint's (r, z) outline, reaching 1 mm past the outer cylinder (trimmed to it), up to its top
-    (default) or `z_top`, mm."""
+def joint_box(spec: GripperSpec) -> np.ndarray:
+    """A joint's (r, z) outline, reaching 1 mm past the outer cylinder (trimmed to it), mm."""
     j = palm_meridian(spec, 2).joint
-    zt = j.z_top if z_top is None else z_top
-    return np.array([[j.r_in, j.z_bottom], [j.r_out + 1.0, j.z_bottom], [j.r_out + 1.0, zt], [j.r_in, zt]])
-
-
-def into_wall(spec: GripperSpec) -> float:
-    """Where a joint built for the union with the rim wall stops, mm: halfway up the wall, inside it.
-    A joint whose top only touches the wall's bottom face unites along that face, and where its
-    trimmed outer face meets the wall's at the same polygon vertex the union kept two vertices at one
-    position (a 63 mm palm, two 31 mm wide joints): no longer watertight once written as STL."""
-    m = palm_meridian(spec, 2)
-    return (m.joint.z_top + m.rim_wall.z_top) / 2
+    return np.array([[j.r_in, j.z_bottom], [j.r_out + 1.0, j.z_bottom], [j.r_out + 1.0, j.z_top], [j.r_in, j.z_top]])
 
 
 def reaches_under_dome(spec: GripperSpec) -> bool:
@@ -119,14 +108,13 @@ def joints(spec: GripperSpec) -> Manifold:
     above). So the molded joint fills it: its inner face runs straight up to the dome, and the
     kernel's joint is that molded one (the mold's cavity is then exactly the kernel's palm)."""
     j = palm_meridian(spec, 2).joint
-    top = into_wall(spec)  # inside the rim wall: the union does not meet the joint along a face
     if not reaches_under_dome(spec):
-        parts = [radial_strip(joint_box(spec, top), spec.fingers.width, a) ^ finger_sector(spec, a, j.z_bottom - 1, top + 1)
+        parts = [radial_strip(joint_box(spec), spec.fingers.width, a) ^ finger_sector(spec, a, j.z_bottom - 1, j.z_top + 1)
                  for a in finger_azimuths(spec)]
         return Manifold.batch_boolean(parts, OpType.Add)
     H = spec.palm.chamber_height
     tall = np.array([[j.r_in, j.z_bottom], [j.r_out + 1.0, j.z_bottom], [j.r_out + 1.0, H], [j.r_in, H]])
-    keep = under_dome(spec, j.z_bottom - 1, j.r_out + 2.0, top)
+    keep = under_dome(spec, j.z_bottom - 1, j.r_out + 2.0)
     parts = [radial_strip(tall, spec.fingers.width, a) ^ finger_sector(spec, a, j.z_bottom - 1, H + 1)
              for a in finger_azimuths(spec)]
     return Manifold.batch_boolean(parts, OpType.Add) ^ keep
