@@ -3,7 +3,7 @@
 import math
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, given, seed, settings
 
 from gsgcad.geometry.checks import check_parts
 from gsgcad.geometry.gripper import build_parts
@@ -69,6 +69,7 @@ def test_finger_tips_meet_on_the_axis(templates):
             assert (body ^ cylinder(d0 * 0.95, z0, z1, 64)).is_empty()
 
 
+@seed(20261214)  # reproducible in CI, as the mold properties' draws are
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(valid_spec_dicts())
 def test_every_valid_spec_builds_checked_solids(d):
