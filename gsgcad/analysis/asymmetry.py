@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import time
 
-from gsgcad.analysis.palm_shell import shell_case
+from gsgcad.analysis.palm_shell import open_state, shell_case
 from gsgcad.errors import AnalysisError
 from gsgcad.mechanics.shell import harmonic_check, trace_shell
 from gsgcad.spec import GripperSpec
@@ -35,12 +35,11 @@ def asymmetric_onset(spec: GripperSpec, resolution: int, pressure: bool = True, 
     for load in ("point", "pressure", "vacuum") if pressure else ("point",):
         path = (traced or {}).get(load)
         if path is None and load == "vacuum":
-            opened = paths["point"].result.stable_states
-            if not opened:
+            opened = open_state(paths["point"])
+            if opened is None:
                 out[load] = None
                 continue
-            start = max(opened, key=lambda e: abs(e.control)).u
-            path = trace_shell(shell_case(spec, resolution, load), start=start)
+            path = trace_shell(shell_case(spec, resolution, load), start=opened.u)
         path = path or trace_shell(shell_case(spec, resolution, load))
         paths[load] = path
         res = path.result

@@ -16,7 +16,7 @@ from importlib import resources
 
 from gsgcad.analysis.metrics import palm_centre_metrics, pressure_metrics, vacuum_metrics
 from gsgcad.analysis.palm_arch import arch_case
-from gsgcad.analysis.palm_shell import shell_case
+from gsgcad.analysis.palm_shell import open_state, shell_case
 from gsgcad.errors import AnalysisError
 from gsgcad.mechanics import analyze_frame
 from gsgcad.mechanics.shell import ShellTrace, shell_answer, trace_shell
@@ -82,8 +82,7 @@ def run_level(spec: GripperSpec, level: str, resolution: int, pressure: bool = T
         run(load, what)
     metrics = palm_centre_metrics(answers["point"]) | (pressure_metrics(answers["pressure"]) if pressure else {})
     if pressure and "point" in traced and metrics["bistable"]:
-        opened = min(traced["point"].result.stable_states, key=lambda e: abs(abs(e.control) - metrics["open_stroke_mm"]))
-        run("vacuum", "vacuum path from the open state", start=opened.u)
+        run("vacuum", "vacuum path from the open state", start=open_state(traced["point"]).u)
         metrics["closing_pressure_kPa"] = vacuum_metrics(answers["vacuum"])["closing_pressure_kPa"]
     return LevelRun(level, resolution, metrics, answers["point"], answers.get("pressure"), time.perf_counter() - t0,
                     traced, answers.get("vacuum"))

@@ -13,6 +13,8 @@ import numpy as np
 from gsgcad.analysis.palm_arch import KPA, TRAVEL
 from gsgcad.geometry.profile import palm_meridian
 from gsgcad.materials import bulk_modulus, material, yeoh_constants
+from gsgcad.mechanics.continuation import Equilibrium
+from gsgcad.mechanics.shell import ShellTrace
 from gsgcad.spec import GripperSpec
 
 
@@ -113,7 +115,7 @@ def shell_case(spec: GripperSpec, dome_elements: int = 32, load: str = "point", 
         # every metric of this path lies at or before the open state; past it the everted dome only
         # stiffens (a monostable palm's path runs on to the control's end)
         case["solver"] = {"until_open": True}
-    elif load == "pressure":
+    elif load in ("pressure", "vacuum"):
         # the meridian runs outwards from the apex then up the wall: its left is the chamber side,
         # and chamber pressure pushes away from the chamber, hence negative. The air presses on the
         # chamber-side skin, as in the reference: t/2 off the mid-surface, its area and the load
@@ -121,17 +123,26 @@ def shell_case(spec: GripperSpec, dome_elements: int = 32, load: str = "point", 
         # (opening pressure +0.1 to +0.3 % against the mid-surface load)
         case["loads"] = {"pressure": -KPA, "pressure_on": "skin"}
         # the opening pressure is the path's first maximum; the closing pressure is the vacuum
-        # path's, from the open state (load "vacuum"), so nothing past the snap is needed: a thin
-        # dome's path ripples on through seven lobes between unstable shapes
+        # path's, from the open state, so nothing past the snap is needed (a thin dome's path
+        # ripples on through seven lobes between unstable shapes): the vacuum is the same load
+        # traced from the open state (`trace_shell(case, start=open_state(...).u)`) with the pressure
+        # falling below zero, up to its first minimum, where the open palm gives way
         case["solver"] = {"until_limit": True}
-    elif load == "vacuum":
-        # the same chamber load, traced from the open state (`trace_shell(case, start=...)`) with the
-        # pressure falling below zero, up to its first minimum: where the open palm gives way
-        case["loads"] = {"pressure": -KPA, "pressure_on": "skin"}
-        case["solver"] = {"until_limit": True, "decreasing": True}
-        case["control"]["max_abs"] = 2 * case["control"]["max_abs"]  # it starts near the point path's end
+        if load == "vacuum":
+            case["solver"]["decreasing"] = True
+            case["control"]["max_abs"] = 2 * case["control"]["max_abs"]  # it starts near the point path's end
     else:
         raise ValueError(f"unknown load {load!r}")
     if harmonics:
         case["harmonics"] = {"n_max": harmonics}
     return case
+
+
+def open_state(point: ShellTrace) -> Equilibrium | None:
+    """The palm-centre path's open state: the first stable unloaded state beyond its first load
+    maximum in the apex's travel (-z), as `analysis.metrics.read_path` reads it; None if the palm
+    does not stay open."""
+    res = point.result
+    top = next((c for c in res.followed.critical if c.kind == "max"), None)
+    beyond = [e for e in res.stable_states if top is not None and -e.control > -top.control]
+    return min(beyond, key=lambda e: -e.control, default=None)

@@ -60,7 +60,7 @@ from gsgcad.analysis.reference_model import CLEARANCE, SMOOTHING, PalmModel, pal
 from gsgcad.analysis.reference_solver import (Control, Path, PressureLoad, Secant, Stroke, _set_values,
                                               _values, follow, follow_arclength)
 from gsgcad.analysis.metrics import palm_centre_metrics, pressure_metrics
-from gsgcad.analysis.snap_metrics import first_maximum, path_answer
+from gsgcad.analysis.snap_metrics import first_maximum, parabola_extreme, path_answer
 from gsgcad.errors import AnalysisError
 from gsgcad.materials import material
 from gsgcad.spec import GripperSpec
@@ -266,8 +266,7 @@ def _closing_pressure(p: np.ndarray, s: np.ndarray) -> float | None:
     low = int(np.argmin(p))
     if p[low] >= 0 or low in (0, len(p) - 1):
         return None
-    c = np.polyfit(s[low - 1: low + 2] - s[low], p[low - 1: low + 2], 2)
-    return float(c[2] - c[1] ** 2 / (4 * c[0])) if c[0] > 0 else float(p[low])
+    return parabola_extreme(np.asarray(s, float), np.asarray(p, float), low)[1]
 
 
 def _run(spec, law, resolution, radius, max_displacement, rim, grading) -> dict:

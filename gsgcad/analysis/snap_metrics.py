@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 
-def _refine(d: np.ndarray, y: np.ndarray, i: int) -> tuple[float, float]:
+def parabola_extreme(d: np.ndarray, y: np.ndarray, i: int) -> tuple[float, float]:
     """Extreme (d, y) of the parabola through samples i-1, i, i+1 (the sample itself at an end)."""
     if i == 0 or i == len(y) - 1:
         return float(d[i]), float(y[i])
@@ -37,7 +37,7 @@ def first_maximum(d: np.ndarray, y: np.ndarray, drop: float = 0.05) -> tuple[int
             if y[j] > y[i]:
                 break
             if y[j] < y[i] - drop * abs(y[i]):
-                return (i, *_refine(d, y, i))
+                return (i, *parabola_extreme(d, y, i))
     return None
 
 
@@ -54,7 +54,7 @@ def path_answer(d: np.ndarray, y: np.ndarray, record: dict[str, np.ndarray] | No
     d[i_max], y[i_max] = peak[1], peak[2]
     i_min = i_max + int(np.argmin(y[i_max:]))
     if i_min > i_max:
-        d_min, y_min = _refine(d, y, i_min)
+        d_min, y_min = parabola_extreme(d, y, i_min)
         if y_min <= y[i_min]:
             d[i_min], y[i_min] = d_min, y_min
     stable = []
