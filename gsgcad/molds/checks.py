@@ -4,7 +4,8 @@ passing stage returns what it measured (for the manifest and the tests). Lengths
 - every piece and the cast are closed manifolds (as STL readers see them), each one body;
 - nothing overlaps: piece with piece, piece with the cast, piece with an insert (<= OVERLAP mm³);
 - the cavity that the pieces and inserts enclose below the fill level is the cast (part + sprue +
-  vents): volume within 1 % and the two solids' symmetric difference within 1 % of the cast;
+  vents): volume within 1 % and the two solids' symmetric difference within 1 % of the cast (read
+  again with the mold grown by SEAL where a seam of no thickness joins the cavity to other voids);
 - air cannot be trapped: every local high point of the part's upper surfaces (in the pour's
   up direction) lies in a vent or the runner, or at the fill level;
 - demolding: in order, each piece slides along its pull past the pieces still in place and the
@@ -37,6 +38,7 @@ SWEEP_TOL = 1e-3      # mm
 WALL_TOL = 1e-3       # mm
 FILL_INSET = 1e-3     # mm
 HELD_STEP = 0.1       # mm beyond mold.clearance
+SEAL = 1e-6           # mm: what the cavity check's second reading grows the closed mold by
 
 
 def _fail(stage: Stage, what: str) -> None:
@@ -93,26 +95,56 @@ def _fill_box(stage: Stage, solids: list[Manifold]) -> Manifold:
     return box(*lo, *hi)
 
 
+def _cast_void(closed: Manifold, cast: Manifold) -> Manifold:
+    """The voids of the closed mold the cast is in (not the keys' clearance gaps, nor the air under
+    the dome): every shell filled less the mold; a void's shell filled may hold an insert (the
+    ring), which the voids leave out."""
+    voids = union(b for b in closed.decompose() if b.volume() > 0) - closed
+    return voids ^ union(b for b in voids.decompose() if b.volume() > OVERLAP and (b ^ cast).volume() > OVERLAP)
+
+
+def _sealed(solid: Manifold) -> Manifold:
+    """The solid with its copies moved SEAL along x, y and z: a slit between two of its faces
+    thinner than SEAL / sqrt(3) is filled, whichever way it faces; it loses at most sqrt(3) SEAL of
+    its voids' skin."""
+    return union([solid] + [solid.translate(v) for v in SEAL * np.eye(3)])
+
+
+def _cavity_facts(cavity: Manifold, cast: Manifold) -> dict:
+    v_cast, v_cav = cast.volume(), cavity.volume()
+    return {"cavity_mm3": v_cav, "cast_mm3": v_cast, "volume_error": (v_cav - v_cast) / v_cast,
+            "mismatch_mm3": v_cav + v_cast - 2 * (cavity ^ cast).volume()}
+
+
+def _is_cast(facts: dict) -> bool:
+    return abs(facts["volume_error"]) <= CAVITY_TOL and facts["mismatch_mm3"] / facts["cast_mm3"] <= CAVITY_TOL
+
+
 def _check_cavity(stage: Stage, mold: Manifold) -> dict:
     """The space the pieces and inserts enclose below the fill level, where the cast is, against the
     cast. Closing the mold at the fill level turns the cavity into a void: filling every shell of
-    the closed mold and taking the mold away leaves the voids (a leak would leave none there)."""
+    the closed mold and taking the mold away leaves the voids (a leak would leave none there).
+
+    A piece cut along an insert's faceted face and united with it again can leave a seam of no
+    thickness between them (under 1e-9 mm) where the cut retriangulated the facets; one that runs
+    from the cavity's edge to the outside joins them (stage 2 of a 22 mm palm with four 5.8 mm
+    fingers: a seam up the palm's outer face from two joints' bottom edges to the collar's top,
+    a 39622 mm3 void for an 897 mm3 cast). So a cavity that is not the cast is read again on the
+    closed mold grown by SEAL, which fills such seams and no opening a silicone could run through
+    (the cavity then loses its skin, a few 1e-6 of its volume); the check fails if that reading is
+    not the cast either."""
     fill = _fill_box(stage, [mold, stage.cast])
     lo, hi = np.array(fill.bounding_box()[:3]) - 1, np.array(fill.bounding_box()[3:]) + 1
     closed = mold + (box(*lo, *hi) - fill)
-    voids = union(b for b in closed.decompose() if b.volume() > 0) - closed
-    # the voids the cast is in (not the keys' clearance gaps, nor the air under the dome); a
-    # shell's solid may hold an insert (the ring), which the voids themselves leave out
-    shells = union(b for b in voids.decompose() if b.volume() > OVERLAP and (b ^ stage.cast).volume() > OVERLAP)
-    cavity = voids ^ shells
     cast = stage.cast ^ fill  # the cast below the box's face
-    v_cast, v_cav = cast.volume(), cavity.volume()
-    mismatch = v_cav + v_cast - 2 * (cavity ^ cast).volume()
-    err = (v_cav - v_cast) / v_cast
-    if abs(err) > CAVITY_TOL or mismatch / v_cast > CAVITY_TOL:
-        _fail(stage, f"the cavity ({v_cav:.1f} mm3) is not the cast ({v_cast:.1f} mm3): volume error "
-                     f"{100 * err:.2f} %, shapes differ by {mismatch:.1f} mm3")
-    return {"cavity_mm3": v_cav, "cast_mm3": v_cast, "volume_error": err, "mismatch_mm3": mismatch}
+    facts = _cavity_facts(_cast_void(closed, stage.cast), cast)
+    if not _is_cast(facts):
+        facts = _cavity_facts(_cast_void(_sealed(closed), stage.cast), cast)
+    if not _is_cast(facts):
+        f = facts
+        _fail(stage, f"the cavity ({f['cavity_mm3']:.1f} mm3) is not the cast ({f['cast_mm3']:.1f} mm3): volume "
+                     f"error {100 * f['volume_error']:.2f} %, shapes differ by {f['mismatch_mm3']:.1f} mm3")
+    return facts
 
 
 def _check_air(stage: Stage, tol: float) -> int:

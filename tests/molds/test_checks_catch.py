@@ -44,6 +44,17 @@ def test_a_missing_piece_leaks_the_cavity(berry):
         check_stage(spec, leaky)
 
 
+def test_a_slit_leaks_the_cavity_and_a_seam_of_no_thickness_does_not(berry):
+    """Pieces moved apart by 1e-4 mm leave a slit the cavity leaks through; by 1e-7 mm (a seam such
+    as a cut along an insert's facets leaves, under the check's SEAL) they close the mold."""
+    spec, s1, _ = berry
+    outer_a = next(p.solid for p in s1.pieces if p.name == "outer_a")
+    with pytest.raises(GeometryError, match="stage 1: the cavity"):
+        check_stage(spec, _with_piece(s1, "outer_a", solid=outer_a.translate([0, 1e-4, 0])))
+    cavity = check_stage(spec, _with_piece(s1, "outer_a", solid=outer_a.translate([0, 1e-7, 0])))["cavity"]
+    assert abs(cavity["volume_error"]) < 1e-5
+
+
 def test_overlapping_pieces_are_caught(berry):
     spec, s1, _ = berry
     moved = _with_piece(s1, "outer_a", solid=next(p.solid for p in s1.pieces if p.name == "outer_a").translate([0, -0.5, 0]))

@@ -15,7 +15,7 @@ A fixed seed and no example database: the same examples wherever the repository 
 import re
 
 import pytest
-from hypothesis import HealthCheck, assume, given, seed, settings
+from hypothesis import HealthCheck, assume, example, given, seed, settings
 
 from gsgcad.errors import InputError
 from gsgcad.molds import mold_set
@@ -47,6 +47,21 @@ def _with_room(d: dict) -> dict:
     return d
 
 
+# found by a seeded draw (session 7): stage 2's cavity came out 39622 mm3 for an 897 mm3 cast, the
+# cavity joined to the outside by a seam of no thickness between the collar and shell and the palm
+# they were cut along (up its outer face from two joints' bottom edges to the collar's top)
+SMALL_PALM_FOUR_FINGERS = _with_room({
+    "name": "h",
+    "palm": {"outer_diameter": 22.0, "wall_thickness": 1.2985112441245108, "dome_rise": 3.8726792126784,
+             "chamber_height": 9.441826499940376, "rim_thickness": 1.0},
+    "joint": {"thickness": 2.0, "length": 4.0},
+    "fingers": {"count": 4, "length": 44.34340824798121, "width": 5.82700982550427, "root_thickness": 1.0,
+                "tip_thickness": 0.5, "curl_deg": 35.0, "gap": 1.0},
+    "cap": {"thickness": 2.0, "port_diameter": 2.0, "ring": {"holes": 2, "hole_diameter": 1.2500000000000002,
+                                                             "thickness": 1.0}},
+})
+
+
 def _passes(spec, stages) -> None:
     assert [cs.stage.number for cs in stages] == [1, 2, 3]
     for cs in stages:
@@ -71,6 +86,7 @@ def test_valid_specs_mold_or_are_refused_naming_stage_and_field(d):
 @seed(20261214)
 @settings(max_examples=12, **SETTINGS)
 @given(valid_spec_dicts().map(_with_room))
+@example(SMALL_PALM_FOUR_FINGERS)
 def test_valid_specs_with_room_mold(d):
     try:
         spec = spec_from_dict(d)
