@@ -9,8 +9,8 @@ from manifold3d import Manifold, OpType
 
 from gsgcad.geometry.cap import cap, cap_flange
 from gsgcad.geometry.fingers import finger_outline, fingers
-from gsgcad.geometry.palm import (finger_azimuths, finger_wedge, joint_box, outer_cylinder, palm, palm_outline,
-                                  reaches_under_dome, segments, under_dome)
+from gsgcad.geometry.palm import (finger_azimuths, finger_wedge, into_wall, joint_box, outer_cylinder, palm,
+                                  palm_outline, reaches_under_dome, segments, under_dome)
 from gsgcad.geometry.primitives import radial_strip, revolve, union_section
 from gsgcad.geometry.profile import palm_meridian
 from gsgcad.geometry.ring import ring, ring_seat
@@ -55,8 +55,8 @@ def joined(spec: GripperSpec) -> Manifold:
     wide = w.r_out + 1.0
     into_cap = (c.z_top - c.z_bottom - spec.cap.ring.thickness) / 2  # stays below the ring seat
     shell = revolve(palm_outline(spec, r_out=wide, z_top=w.z_top + into_cap), segments(spec))
-    into_wall = np.array([[max(w.r_in, j.r_in), j.z_top], [wide, j.z_top],
-                          [wide, (j.z_top + w.z_top) / 2], [max(w.r_in, j.r_in), (j.z_top + w.z_top) / 2]])
+    half = into_wall(spec)
+    wall_reach = np.array([[max(w.r_in, j.r_in), j.z_top], [wide, j.z_top], [wide, half], [max(w.r_in, j.r_in), half]])
     finger = finger_outline(spec)
     z0, z1 = finger[:, 1].min() - 1.0, c.z_top + 1.0
     if reaches_under_dome(spec):
@@ -65,9 +65,9 @@ def joined(spec: GripperSpec) -> Manifold:
         # it, holds the joint, its reach up to the dome and its reach into the wall
         tall = np.array([[j.r_in, j.z_bottom], [wide, j.z_bottom], [wide, w.z_top], [j.r_in, w.z_top]])
         hinge_and_finger = union_section([finger, tall])
-        keep = under_dome(spec, z0 - 1, wide + 1.0, (j.z_top + w.z_top) / 2)
+        keep = under_dome(spec, z0 - 1, wide + 1.0, half)
     else:
-        hinge_and_finger = union_section([finger, joint_box(spec), into_wall])
+        hinge_and_finger = union_section([finger, joint_box(spec), wall_reach])
         keep = None
     strips = [radial_strip(hinge_and_finger, spec.fingers.width, a) ^ finger_wedge(spec, a, z0, z1)
               for a in finger_azimuths(spec)]

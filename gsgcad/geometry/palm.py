@@ -76,10 +76,19 @@ def finger_sector(spec: GripperSpec, azimuth: float, z0: float, z1: float) -> Ma
     return finger_wedge(spec, azimuth, z0, z1) ^ outer_cylinder(spec, z0, z1)
 
 
-def joint_box(spec: GripperSpec) -> np.ndarray:
-    """A joint's (r, z) outline, reaching 1 mm past the outer cylinder (trimmed to it), mm."""
+def joint_box(spec: GripperSpec, z_top: float | None = None) -> np.ndarray:
+    """A joint's (r, z) outline, reaching 1 mm past the outer cylinder (trimmed to it), up to its top
+    (default) or `z_top`, mm."""
     j = palm_meridian(spec, 2).joint
-    return np.array([[j.r_in, j.z_bottom], [j.r_out + 1.0, j.z_bottom], [j.r_out + 1.0, j.z_top], [j.r_in, j.z_top]])
+    zt = j.z_top if z_top is None else z_top
+    return np.array([[j.r_in, j.z_bottom], [j.r_out + 1.0, j.z_bottom], [j.r_out + 1.0, zt], [j.r_in, zt]])
+
+
+def into_wall(spec: GripperSpec) -> float:
+    """Where a joint stops for the union with the rim wall, mm: halfway up the wall, inside it (a
+    joint whose top only touched the wall's bottom face would unite along that face)."""
+    m = palm_meridian(spec, 2)
+    return (m.joint.z_top + m.rim_wall.z_top) / 2
 
 
 def reaches_under_dome(spec: GripperSpec) -> bool:
@@ -100,7 +109,8 @@ def under_dome(spec: GripperSpec, z_low: float, r_out: float, z_out: float | Non
 
 
 def joints(spec: GripperSpec) -> Manifold:
-    """The hinge blocks between the rim wall's bottom and each finger root.
+    """The hinge blocks between the rim wall's bottom and each finger root, each in its wedge,
+    reaching 1 mm past the outer cylinder (the palm trims them) and halfway up into the rim wall.
 
     A joint thicker than the rim wall reaches in under the dome, and between its top face and the
     dome's underside there would be a wedge-shaped crevice, open towards the axis, that no mold
@@ -108,20 +118,29 @@ def joints(spec: GripperSpec) -> Manifold:
     above). So the molded joint fills it: its inner face runs straight up to the dome, and the
     kernel's joint is that molded one (the mold's cavity is then exactly the kernel's palm)."""
     j = palm_meridian(spec, 2).joint
+    top = into_wall(spec)
     if not reaches_under_dome(spec):
-        parts = [radial_strip(joint_box(spec), spec.fingers.width, a) ^ finger_sector(spec, a, j.z_bottom - 1, j.z_top + 1)
+        box = joint_box(spec, top)
+        parts = [radial_strip(box, spec.fingers.width, a) ^ finger_wedge(spec, a, j.z_bottom - 1, top + 1)
                  for a in finger_azimuths(spec)]
         return Manifold.batch_boolean(parts, OpType.Add)
     H = spec.palm.chamber_height
     tall = np.array([[j.r_in, j.z_bottom], [j.r_out + 1.0, j.z_bottom], [j.r_out + 1.0, H], [j.r_in, H]])
-    keep = under_dome(spec, j.z_bottom - 1, j.r_out + 2.0)
-    parts = [radial_strip(tall, spec.fingers.width, a) ^ finger_sector(spec, a, j.z_bottom - 1, H + 1)
+    keep = under_dome(spec, j.z_bottom - 1, j.r_out + 2.0, top)
+    parts = [radial_strip(tall, spec.fingers.width, a) ^ finger_wedge(spec, a, j.z_bottom - 1, H + 1)
              for a in finger_azimuths(spec)]
     return Manifold.batch_boolean(parts, OpType.Add) ^ keep
 
 
 def palm(spec: GripperSpec) -> Manifold:
-    """The stage-1 casting: dome, rim wall and joints as one body."""
-    return palm_shell(spec) + joints(spec)
-
-
+    """The stage-1 casting: dome, rim wall and joints as one body. Built as the joined gripper is:
+    the wall and the joints reach 1 mm past the outer cylinder and the joints halfway up into the
+    wall, and one trim to the cylinder makes the outer face of both, so no two of them meet along a
+    face. Joints trimmed one by one and united with the wall met it along faces: with their tops on
+    the wall's bottom face, the union kept two vertices at one position where a joint's outer face
+    met the wall's (a 63 mm palm, two 31 mm wide joints); reaching into the wall, their outer faces
+    lay on the wall's, and the edges their tops left there split the stage-1 outer pieces' STLs
+    where the split plane crossed them (a 16 mm palm, two joints)."""
+    m = palm_meridian(spec, 2)
+    shell = revolve(palm_outline(spec, r_out=m.rim_wall.r_out + 1.0), segments(spec))
+    return (shell + joints(spec)) ^ outer_cylinder(spec, m.joint.z_bottom - 1, m.rim_wall.z_top + 1)

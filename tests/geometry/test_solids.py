@@ -3,7 +3,7 @@
 import math
 
 import pytest
-from hypothesis import HealthCheck, given, seed, settings
+from hypothesis import HealthCheck, example, given, seed, settings
 
 from gsgcad.geometry.checks import check_parts
 from gsgcad.geometry.gripper import build_parts
@@ -69,9 +69,23 @@ def test_finger_tips_meet_on_the_axis(templates):
             assert (body ^ cylinder(d0 * 0.95, z0, z1, 64)).is_empty()
 
 
+# found by a fresh run (session 7): the joints' tops met the rim wall's bottom face, and where a
+# joint's trimmed outer face met the wall's at one polygon vertex the union kept two vertices there
+WIDE_PALM_TWO_JOINTS = {
+    "name": "h",
+    "palm": {"outer_diameter": 63.3572563282043, "wall_thickness": 0.8811995279364855,
+             "dome_rise": 13.420170711510918, "chamber_height": 19.801370239447404, "rim_thickness": 1.0},
+    "joint": {"thickness": 2.0, "length": 5.0},
+    "fingers": {"count": 2, "length": 105.32465531513489, "width": 30.67862816410215, "root_thickness": 1.0,
+                "tip_thickness": 0.5, "curl_deg": 35.0, "gap": 1.0},
+    "cap": {"thickness": 2.0, "port_diameter": 2.0, "ring": {"holes": 0, "hole_diameter": 1.0, "thickness": 1.0}},
+}
+
+
 @seed(20261214)  # reproducible in CI, as the mold properties' draws are
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(valid_spec_dicts())
+@example(WIDE_PALM_TWO_JOINTS)
 def test_every_valid_spec_builds_checked_solids(d):
     spec = spec_from_dict(d)
     facts = check_parts(spec, build_parts(spec))

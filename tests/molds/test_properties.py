@@ -61,6 +61,20 @@ SMALL_PALM_FOUR_FINGERS = _with_room({
                                                              "thickness": 1.0}},
 })
 
+# found (shrunk) by these seeded draws on 075c0eb's palm, whose joints reached into the rim wall
+# each trimmed to the cylinder before the union: the edges their tops left on the wall's outer face
+# split stage 1's outer_b where its split plane crossed them (not watertight once written as STL)
+SMALL_PALM_TWO_THIN_JOINTS = {
+    "name": "h",
+    "palm": {"outer_diameter": 16.0, "wall_thickness": 1.0, "dome_rise": 1.0, "chamber_height": 6.5,
+             "rim_thickness": 1.5},
+    "joint": {"thickness": 1.0, "length": 4.0},
+    "fingers": {"count": 2, "length": 25.34337614170355, "width": 4.93384281190538, "root_thickness": 1.0,
+                "tip_thickness": 0.5, "curl_deg": 35.0, "gap": 1.0},
+    "cap": {"thickness": 2.0, "port_diameter": 2.0, "ring": {"holes": 2, "hole_diameter": 1.2500000000000002,
+                                                             "thickness": 1.0}},
+}
+
 
 def _passes(spec, stages) -> None:
     assert [cs.stage.number for cs in stages] == [1, 2, 3]
@@ -87,6 +101,7 @@ def test_valid_specs_mold_or_are_refused_naming_stage_and_field(d):
 @settings(max_examples=12, **SETTINGS)
 @given(valid_spec_dicts().map(_with_room))
 @example(SMALL_PALM_FOUR_FINGERS)
+@example(SMALL_PALM_TWO_THIN_JOINTS)
 def test_valid_specs_with_room_mold(d):
     try:
         spec = spec_from_dict(d)
