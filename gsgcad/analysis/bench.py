@@ -24,6 +24,7 @@ import statistics
 from importlib import resources
 from pathlib import Path
 
+from gsgcad.analysis.model_form import rim_ratio
 from gsgcad.analysis.palm import run_level
 from gsgcad.analysis.reference import reference_palm
 from gsgcad.analysis.reference_store import load_reference, reference_key, save_reference
@@ -44,7 +45,8 @@ STORE = Path(__file__).resolve().parents[2] / "docs" / "reference"
 
 
 def hard_cases(base: GripperSpec) -> dict[str, GripperSpec]:
-    """The default template and three geometries that stress the reduced models."""
+    """The default template and the geometries that stress the reduced models: near the monostable
+    border, a thin dome, a thick deep one, and rim walls half, twice and 3.5 times as thick."""
     def variant(name, **palm):
         d = spec_to_dict(base)
         d["name"] = name
@@ -59,6 +61,12 @@ def hard_cases(base: GripperSpec) -> dict[str, GripperSpec]:
         "thick_deep": variant("thick_deep", wall_thickness=1.5 * p.wall_thickness,
                               dome_rise=min(1.1 * p.dome_rise, 0.95 * _max_rise(p.base_radius, 1.5 * p.wall_thickness)),
                               chamber_height=p.chamber_height + 2),
+        # the rim wall half, twice and 3.5 times as thick (the dome's base radius shrinks by as much):
+        # a stiffer rim holds the dome nearer clamped, and the reduced levels' errors change with it
+        # (analysis.model_form); 3.5 times reaches the optimiser's stiffest rims (2 mm on a 1 mm dome)
+        "thin_rim": variant("thin_rim", rim_thickness=round(0.5 * p.rim_thickness, 6)),
+        "stiff_rim": variant("stiff_rim", rim_thickness=round(2 * p.rim_thickness, 6)),
+        "very_stiff_rim": variant("very_stiff_rim", rim_thickness=round(3.5 * p.rim_thickness, 6)),
     }
 
 
@@ -113,7 +121,8 @@ def bench(base: GripperSpec, repeat: int = 3, progress=print, held_out: dict[str
         reference[name] = {k: ref[k] for k in ("opening_force_N", "F_min_N", "trigger_force_N", "bistable",
                                                "bistability_margin", "opening_pressure_kPa",
                                                "closing_pressure_kPa", "finger_opening_deg")} | {
-            "status": "ok", "held_out": name in held_out, "reused": reused, "model": ref["model"]}
+            "status": "ok", "held_out": name in held_out, "reused": reused, "model": ref["model"],
+            "rim_ratio": rim_ratio(spec)}
         for level, resolutions in BENCH_RESOLUTIONS.items():
             for n in resolutions:
                 progress(f"{name}: {level} {n}")
@@ -146,15 +155,17 @@ def _trough(run) -> float | None:
 def level_form_errors(rows: list[dict], reference: dict | None = None) -> dict:
     """Each level's worst error over the geometries at its finest benched resolution: `rel_error`
     of the forces and the pressures (what `analyze_palm`'s tolerance is about), and
-    `finger_rel_error` of the finger opening. A geometry it or the reference could not answer is
-    named in `source` (its error there is unknown, not small)."""
+    `finger_rel_error` of the finger opening; and `by_rim`, each geometry's worst with its rim
+    ratio (where `reference` gives it), from which `model_form.design_error` reads a design's. A
+    geometry it or the reference could not answer is named in `source` (its error there is unknown,
+    not small)."""
     unmeasured = sorted(k for k, v in (reference or {}).items() if v.get("status") != "ok")
     out = {}
     for level, resolutions in BENCH_RESOLUTIONS.items():
         finest = [r for r in rows if r["level"] == level and r["resolution"] == resolutions[-1]]
         ok = [r for r in finest if r["status"] == "ok"]
-        errs = [e for r in ok for e in (r["opening_rel_error"], r["trigger_rel_error"], r.get("pressure_rel_error"),
-                                        r.get("closing_rel_error")) if e is not None]
+        worst = {r["case"]: max((e for e in _form_errors(r) if e is not None), default=None) for r in ok}
+        errs = [e for e in worst.values() if e is not None]
         finger = [r["finger_rel_error"] for r in ok if r.get("finger_rel_error") is not None]
         failed = sorted(r["case"] for r in finest if r["status"] != "ok")
         source = (f"gsgcad bench: worst error of opening force, trough, opening and closing pressure (finger opening: "
@@ -166,7 +177,16 @@ def level_form_errors(rows: list[dict], reference: dict | None = None) -> dict:
             source += f"; the reference failed on {', '.join(unmeasured)}"
         out[level] = {"rel_error": max(errs) if errs else None, "finger_rel_error": max(finger) if finger else None,
                       "source": source}
+        by_rim = [{"case": case, "rim_ratio": reference[case]["rim_ratio"], "rel_error": e}
+                  for case, e in sorted(worst.items()) if "rim_ratio" in (reference or {}).get(case, {})]
+        if by_rim:
+            out[level]["by_rim"] = by_rim
     return out
+
+
+def _form_errors(row: dict) -> tuple:
+    """The errors a row's model-form error is the worst of: forces and pressures."""
+    return row["opening_rel_error"], row["trigger_rel_error"], row.get("pressure_rel_error"), row.get("closing_rel_error")
 
 
 def _deg(x: float | None) -> str:

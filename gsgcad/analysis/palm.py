@@ -10,11 +10,13 @@ forces and pressures; the finger opening carries its own estimate, made the same
 from __future__ import annotations
 
 import json
+import math
 import time
 from dataclasses import dataclass, field
 from importlib import resources
 
 from gsgcad.analysis.metrics import palm_centre_metrics, pressure_metrics, vacuum_metrics
+from gsgcad.analysis.model_form import design_error
 from gsgcad.analysis.palm_arch import arch_case
 from gsgcad.analysis.palm_shell import open_state, shell_case
 from gsgcad.errors import AnalysisError
@@ -37,10 +39,13 @@ ORDER = 2  # both levels' elements converge as h² in these loads
 SCALES = {"trigger_force_N": "opening_force_N", "closing_pressure_kPa": "opening_pressure_kPa"}
 
 
-def level_errors() -> dict:
-    """Measured model-form relative error of each reduced level against the reference level."""
+def level_errors(spec: GripperSpec | None = None) -> dict:
+    """Measured model-form relative error of each reduced level against the reference level: for
+    `spec`'s rim where the bench measured by rim (`model_form.design_error`), else the worst
+    measured. Unmeasured is infinite: no claim of accuracy can be made there."""
     table = json.loads(resources.files("gsgcad.analysis").joinpath("level_errors.json").read_text())
-    # not yet measured: no claim of accuracy can be made for that level
+    if spec is not None:
+        table = {k: design_error(v, spec) for k, v in table.items()}
     unknown = lambda x: float("inf") if x is None else x  # noqa: E731
     return {k: v | {"rel_error": unknown(v["rel_error"]), "finger_rel_error": unknown(v.get("finger_rel_error"))}
             for k, v in table.items()}
@@ -110,7 +115,7 @@ def analyze_palm(spec: GripperSpec, level: str | None = None, tolerance: float |
     tolerance, the most accurate one answers and `model.tolerance_met` is false."""
     tol = spec.analysis.tolerance if tolerance is None else tolerance
     keys = FORCE_KEYS + (PRESSURE_KEYS if pressure else ())
-    form = level_errors()
+    form = level_errors(spec)
     levels = [level] if level else list(LEVELS)
     for lv in levels:
         model_err = form[lv]["rel_error"]
@@ -118,8 +123,14 @@ def analyze_palm(spec: GripperSpec, level: str | None = None, tolerance: float |
             continue  # this level cannot meet the tolerance at any resolution
         # A level that cannot meet the tolerance anyway is refined until its discretisation error
         # is a tenth of its model-form error (or half the tolerance, if that is looser): resolving
-        # it further costs time and buys no accuracy.
-        target = tol - model_err if model_err < tol else max(tol / 2, model_err / 10)
+        # it further costs time and buys no accuracy. With no measured model-form error, to half the
+        # tolerance.
+        if model_err < tol:
+            target = tol - model_err
+        elif math.isinf(model_err):
+            target = tol / 2
+        else:
+            target = max(tol / 2, model_err / 10)
         prev = None
         for n in RESOLUTIONS[lv]:
             run = run_level(spec, lv, n, pressure)

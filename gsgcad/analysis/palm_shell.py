@@ -138,6 +138,23 @@ def shell_case(spec: GripperSpec, dome_elements: int = 32, load: str = "point", 
     return case
 
 
+def dome_case(spec: GripperSpec, dome_elements: int = 64, edge: str = "roller") -> dict:
+    """The palm's dome alone as a shell case under chamber pressure (`shell_case`'s "pressure"
+    load, material and sheet), its rim "clamped" or on a "roller" (held axially, free to slide and
+    turn): the textbook caps the reference level also runs (`reference_palm(rim=...)`), to measure
+    the dome's own error apart from the rim junction's. Elements graded towards the rim as the
+    palm's unfused dome is (RIM_GRADING)."""
+    case = shell_case(spec, dome_elements, "pressure")
+    m = palm_meridian(spec, 2)
+    s = np.linspace(0.0, 1.0, dome_elements + 1)
+    r, z = m.dome_point(m.rim_angle * (s + RIM_GRADING / np.pi * np.sin(np.pi * s)))
+    r[-1], z[-1] = m.base_radius, 0.0
+    t = float(m.thickness[-1])
+    return case | {"meridian": np.column_stack([r, z]).tolist(), "thickness": [t] * dome_elements,
+                   "bending_thickness": [t] * dome_elements, "transverse_shear": ["kirchhoff"] * dome_elements,
+                   "edges": {"start": "apex", "end": edge}, "record": []}
+
+
 def open_state(point: ShellTrace) -> Equilibrium | None:
     """The palm-centre path's open state: the first stable unloaded state beyond its first load
     maximum in the apex's travel (-z), as `analysis.metrics.read_path` reads it; None if the palm

@@ -78,7 +78,7 @@ def arch_verified(spec: GripperSpec, tol: float, pressure: bool, energy: bool = 
             if disc <= VERIFY_FRACTION * tol:
                 break
     prev, r = ladder[-2], ladder[-1]
-    model = _record("arch", r, prev, disc, tol)
+    model = _record("arch", r, prev, disc, tol, spec)
     if not pressure:
         return r, model
     traced = {}
@@ -116,7 +116,7 @@ def shell_verified(spec: GripperSpec, tol: float, pressure: bool, energy: bool =
             disc = richardson(prev.metrics, r.metrics, keys)
             if disc <= VERIFY_FRACTION * tol:
                 break
-    return r, _record("shell", r, prev, disc, tol)
+    return r, _record("shell", r, prev, disc, tol, spec)
 
 
 def verify(run: Run, spec: GripperSpec, values: dict[str, float]) -> Verified:
@@ -182,10 +182,10 @@ def _known(v: float) -> float | None:
     return v if math.isfinite(v) else None  # JSON has no infinity
 
 
-def _record(level: str, r: LevelRun, prev: LevelRun, disc: float, tol: float) -> dict:
+def _record(level: str, r: LevelRun, prev: LevelRun, disc: float, tol: float, spec: GripperSpec) -> dict:
     """The model record (DESIGN.md §5) of a verification that compared resolutions prev and r
-    (discretisation error `disc`), with the level's stored model-form error."""
-    form = level_errors()[level]
+    (discretisation error `disc`), with the level's model-form error for the spec's rim."""
+    form = level_errors(spec)[level]
     return {"level": level, "resolution": r.resolution, "estimated_rel_error": _known(disc + form["rel_error"]),
             "tolerance": tol, "tolerance_met": disc + form["rel_error"] <= tol,
             "discretisation_rel_error": _known(disc), "model_form_rel_error": _known(form["rel_error"]),

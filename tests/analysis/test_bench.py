@@ -54,3 +54,15 @@ def test_model_form_error_is_the_worst_at_the_finest_resolution_and_names_failur
     assert out["shell"]["rel_error"] is None and "shell failed on a" in out["shell"]["source"]
     table = bench_table({"rows": rows, "reference": {}, "level_errors": out})
     assert "failed: no equilibrium" in table and "model-form error, shell: unknown" in table
+
+
+def test_each_geometry_s_worst_error_is_kept_with_its_rim_ratio():
+    fine = BENCH_RESOLUTIONS["shell"][-1]
+    rows = [_row("a", "shell", fine, 0.01, 0.02, ep=0.015), _row("b", "shell", fine, 0.03, 0.01, ep=0.06),
+            _row("c", "shell", fine, 0.02, 0.02)]
+    ref = {"a": {"status": "ok", "rim_ratio": 0.6}, "b": {"status": "ok", "rim_ratio": 2.0}, "c": {"status": "ok"}}
+    out = level_form_errors(rows, ref)["shell"]
+    assert out["rel_error"] == pytest.approx(0.06)
+    # c has no rim ratio: it counts in the worst, not among the points read by rim
+    assert out["by_rim"] == [{"case": "a", "rim_ratio": 0.6, "rel_error": pytest.approx(0.02)},
+                             {"case": "b", "rim_ratio": 2.0, "rel_error": pytest.approx(0.06)}]

@@ -23,7 +23,7 @@ def calls(monkeypatch, templates):
         return LevelRun(level, n, metrics, {}, {} if pressure else None, 0.001)
 
     def errors(arch, shell):
-        monkeypatch.setattr(palm, "level_errors", lambda: {
+        monkeypatch.setattr(palm, "level_errors", lambda spec=None: {
             "arch": {"rel_error": arch, "finger_rel_error": 0.3, "source": "test"},
             "shell": {"rel_error": shell, "finger_rel_error": 0.1, "source": "test"}})
 

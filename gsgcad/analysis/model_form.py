@@ -1,0 +1,64 @@
+"""A reduced level's model-form error for one design, from what `gsgcad bench` measured.
+
+The bench measures each level's error against the reference level on a handful of palms
+(`level_errors.json`). One number for all of them, the worst, claimed too little where the rim
+is stiff: the shell's junction was fitted on rims as thick as the dome or thinner, and on the
+paper's palm with its rim wall 2 and 3.5 times as thick its opening pressure is 2.8 and ~6 % off
+against 1.2 % (the dome, held nearer clamped, bends as the linear small-strain bending does not).
+So the error is read against the rim's stiffness, the rim-to-dome wall thickness ratio
+rim_thickness / wall_thickness: the worst error the bench measured on any palm whose rim is no
+stiffer than the design's, linear between the ratios where that worst rises (a running maximum
+over the measured palms in order of the ratio). Outside the measured ratios no error is claimed.
+"""
+
+from __future__ import annotations
+
+from gsgcad.spec import GripperSpec
+
+
+def rim_ratio(spec: GripperSpec) -> float:
+    """The rim wall's thickness over the dome's (dimensionless): how stiffly the rim holds the dome."""
+    return spec.palm.rim_thickness / spec.palm.wall_thickness
+
+
+def rim_envelope(points: list[tuple[float, float]], ratio: float) -> float | None:
+    """The worst error of the measured (rim ratio, error) `points` among rims no stiffer than
+    `ratio`, linear between the ratios where it rises; None outside the measured ratios."""
+    if not points:
+        return None
+    worst_at: dict[float, float] = {}
+    for x, e in points:
+        worst_at[x] = max(e, worst_at.get(x, e))
+    xs = sorted(worst_at)
+    if not xs[0] <= ratio <= xs[-1]:
+        return None
+    records = []  # (ratio, running maximum) where the running maximum rises
+    for x in xs:
+        if not records or worst_at[x] > records[-1][1]:
+            records.append((x, worst_at[x]))
+    below = [r for r in records if r[0] <= ratio]
+    above = [r for r in records if r[0] > ratio]
+    (x0, e0) = below[-1]
+    if not above:
+        return e0
+    (x1, e1) = above[0]
+    return e0 + (e1 - e0) * (ratio - x0) / (x1 - x0)
+
+
+def design_error(level_table: dict, spec: GripperSpec) -> dict:
+    """One level's entry of `level_errors.json` for `spec`: `rel_error` from its measured points
+    (`by_rim`) at the spec's rim ratio (None outside them), `finger_rel_error` the worst measured
+    (the finger opening's error follows the dome, not the rim: the thin dome's is the largest), and
+    `source` saying which. A table without points (an old one) gives its single worst error."""
+    points = level_table.get("by_rim")
+    if not points:
+        return dict(level_table)
+    ratio = rim_ratio(spec)
+    measured = [(p["rim_ratio"], p["rel_error"]) for p in points if p["rel_error"] is not None]
+    lo, hi = min(x for x, _ in measured), max(x for x, _ in measured)
+    e = rim_envelope(measured, ratio)
+    where = (f"rim/wall thickness {ratio:.3g}: the worst of the measured palms with rims no stiffer "
+             f"(measured at {lo:.3g}-{hi:.3g})" if e is not None else
+             f"rim/wall thickness {ratio:.3g} is outside the measured {lo:.3g}-{hi:.3g}: no error measured")
+    return {"rel_error": e, "finger_rel_error": level_table.get("finger_rel_error"),
+            "source": f"{level_table['source']}; {where}"}
