@@ -269,6 +269,21 @@ def _closing_pressure(p: np.ndarray, s: np.ndarray) -> float | None:
     return parabola_extreme(np.asarray(s, float), np.asarray(p, float), low)[1]
 
 
+def dome_opening_pressure(spec: GripperSpec, rim: Rim, resolution: int = 2) -> float:
+    """The opening pressure (kPa) of the palm's dome alone, its rim "clamped" or on a "roller"
+    (`palm_mesh`), at `resolution` quad9 elements through the wall: the textbook cap against which
+    the shell level's dome is measured apart from its rim junction (`palm_shell.dome_case`)."""
+    if rim == "wall":
+        raise ValueError("the dome alone: rim 'clamped' or 'roller'")
+    model = palm_model(palm_mesh(spec, resolution, rim), hyperelastic(material(spec.palm.material)), None)
+    path = pressure_path(model, 2.5 * spec.palm.dome_rise)
+    answer = path_answer(path["d_mm"], path["p_kPa"])
+    if answer is None:
+        raise AnalysisError(f"reference dome ({rim} rim, resolution {resolution}): the pressure rises to "
+                            f"d = {path['d_mm'][-1]:.3g} mm without a limit point")
+    return pressure_metrics(answer)["opening_pressure_kPa"]
+
+
 def _run(spec, law, resolution, radius, max_displacement, rim, grading) -> dict:
     t0 = time.perf_counter()
     mesh = palm_mesh(spec, resolution, rim, grading)

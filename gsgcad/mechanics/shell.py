@@ -8,6 +8,7 @@ The shell case (a dict, e.g. parsed JSON; units mm, N, MPa, rad):
      "transverse_shear": "kirchhoff" | "physical" | [one per segment],   # optional, see below
      "E": 1.0, "nu": 0.3,
      "yeoh": [C10, C20, C30] | [C10, C20, C30, K],   # optional rubber membrane (MPa), see below
+     "bending": "linear" | "layered",   # optional, with yeoh: how the rubber bends, see below
      "edges": {"start": "apex", "end": "clamped"},
      "springs": {"end": {"radial": k, "axial": k, "rot": k}},      # optional
      "loads": {"apex": -1.0,            # axial point load at an apex start (N, +z up)
@@ -44,7 +45,13 @@ The shell case (a dict, e.g. parsed JSON; units mm, N, MPa, rad):
   one step past the first stable unloaded state beyond its first load maximum).
 - yeoh: the membrane is a Yeoh sheet in plane stress instead of a linear one: incompressible,
   or nearly so with bulk modulus K (the volumetric energy K (J - 1)^2 / 2, felupe's); E and nu
-  are then not used, bending is linear at the law's small-strain modulus.
+  are then not used, bending is linear at the law's small-strain modulus ("bending": "linear",
+  the default) or, "layered", the Yeoh sheet at each of three layers' Green strains E + zeta K
+  (`shell_kernels.yeoh_sheet`): the rubber bends at its membrane's stretch. A cap squeezed by
+  its pressure thickens and bends stiffer: the palm's dome alone, clamped, opens 12-17 % below
+  felupe's solid with linear bending, within 2 % layered but the thick dome's +6 %
+  (`benchmarks/dome_alone.py`). The palm's shell case keeps linear bending: its junction was
+  fitted with it.
 - transverse_shear: "kirchhoff" (the default) holds the director normal by a penalty;
   "physical" gives the segment Reissner-Mindlin shear, 5/6 G t (G from E and nu, or the Yeoh
   law's small-strain modulus), its strain the angle between director and normal. Not where a

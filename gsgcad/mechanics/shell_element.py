@@ -92,6 +92,7 @@ class Mesh:
     yeoh: tuple[float, ...] | None = None
     t_bend: np.ndarray | None = None  # bending thickness (mm) where it is not t, shape (ne,)
     shear: np.ndarray | None = None  # True where the transverse shear is physical, not Kirchhoff's, shape (ne,)
+    layered: bool = False  # the Yeoh sheet bends layer by layer (shell_kernels.yeoh_sheet), not linearly
 
     @property
     def length(self) -> np.ndarray:
@@ -138,9 +139,10 @@ class Mesh:
 
     @property
     def law(self) -> np.ndarray:
-        """The membrane law as shell_kernels takes it: [C10, C20, C30, K], K = 0 if incompressible
-        (all zero for the linear membrane)."""
-        return np.array([*self.yeoh, 0.0][:4] if self.yeoh else [0.0] * 4, dtype=float)
+        """The sheet's law as shell_kernels takes it: [C10, C20, C30, K, layered], K = 0 if
+        incompressible, layered 1 where it bends layer by layer (all zero for the linear sheet)."""
+        law = [*self.yeoh, 0.0][:4] if self.yeoh else [0.0] * 4
+        return np.array(law + [1.0 if self.layered else 0.0], dtype=float)
 
     @cached_property
     def kernel_args(self) -> tuple:
@@ -160,7 +162,12 @@ class Mesh:
         the reference level (W(Ī1 - 3) + K (J - 1)^2 / 2), the thickness stretch free and found
         where the energy is stationary (plane stress): at nu = 0.49 the sheet is 2-2.6 % softer
         in biaxial stretch than the incompressible one. Bending stays linear at the small-strain
-        modulus (`small_strain`; bending strains are t/R, small)."""
+        modulus (`small_strain`; bending strains are t/R, small), unless `layered`: then each of
+        three layers through the thickness is the Yeoh sheet at its own Green strains E + zeta K
+        (`shell_kernels.yeoh_sheet`), so the rubber bends at the stretch the membrane is at: a dome
+        squeezed by its chamber's pressure stiffens in bending, as the solid does (the palm's dome
+        alone, clamped: opening pressure 12-17 % below the reference's with linear bending, within
+        2 % but the thick dome's +6 % layered; `benchmarks/dome_alone.py`)."""
         cmat = self.material()
         sig = np.matmul(cmat, e[:, :, None])[:, :, 0]
         if self.yeoh:

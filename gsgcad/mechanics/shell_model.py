@@ -34,7 +34,7 @@ EDGES = {  # held axisymmetric dofs (0 = r, 1 = z, 2 = rot) per edge condition
 SPRINGS = {"radial": 0, "axial": 1, "rot": 2}
 DOF_NAMES = {"r": 0, "z": 1, "rot": 2}
 _KEYS = {"meridian", "thickness", "bending_thickness", "E", "nu", "edges", "springs", "loads", "control",
-         "harmonics", "subdivide", "record", "solver", "yeoh", "transverse_shear"}
+         "harmonics", "subdivide", "record", "solver", "yeoh", "transverse_shear", "bending"}
 SHEAR = ("kirchhoff", "physical")  # transverse shear per segment: the director held normal, or Reissner-Mindlin's
 
 
@@ -371,6 +371,17 @@ def _yeoh(case: dict) -> tuple[float, ...] | None:
     return law + ((_num(c[3], "yeoh[3]", positive=True),) if len(c) == 4 else ())
 
 
+def _layered(case: dict, law) -> bool:
+    """Whether the rubber bends layer by layer ("bending": "layered", a Yeoh law needed) or
+    linearly at its small-strain modulus ("linear", the default)."""
+    bending = case.get("bending", "linear")
+    if bending not in ("linear", "layered"):
+        raise InputError(f"bending: expected 'linear' or 'layered', got {bending!r}")
+    if bending == "layered" and law is None:
+        raise InputError("bending: 'layered' needs a Yeoh law (key yeoh): a linear sheet bends linearly anyway")
+    return bending == "layered"
+
+
 def build(case: dict) -> tuple[ShellModel, float]:
     """Validate a case and build its model; returns (model, control max_abs)."""
     if not isinstance(case, dict):
@@ -410,7 +421,9 @@ def build(case: dict) -> tuple[ShellModel, float]:
     free = np.setdiff1d(np.arange(3 * nn), held)
     where = (ends[0], nseg, k, nn, free)
     ctl, max_abs = _control(case, *where)
-    mesh = Mesh(r, z, te, E, nu, _yeoh(case), None if tb is t else tbe, np.repeat(shear, k) if shear.any() else None)
+    law = _yeoh(case)
+    mesh = Mesh(r, z, te, E, nu, law, None if tb is t else tbe, np.repeat(shear, k) if shear.any() else None,
+                _layered(case, law))
     waves, until_max = _waves(case)
     skin = 0.5 * te if on_skin else np.zeros(te.size)
     model = ShellModel(mesh, ends, springs, free, dead_full.ravel(), np.repeat(pres, k), skin, ctl,

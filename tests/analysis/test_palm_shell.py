@@ -1,5 +1,6 @@
 """The palm's shell case: its rim wall's physical transverse shear and its pressure path's step
-limit keep the pressure path whole; its closing pressure is the open state's."""
+limit keep the pressure path whole; its closing pressure is the open state's; its dome alone
+against the reference's."""
 
 import numpy as np
 import pytest
@@ -7,7 +8,8 @@ import pytest
 from gsgcad.analysis.bench import hard_cases
 from gsgcad.analysis.metrics import pressure_metrics
 from gsgcad.analysis.palm import run_level
-from gsgcad.analysis.palm_shell import shell_case
+from gsgcad.analysis.palm_shell import dome_case, shell_case
+from gsgcad.analysis.reference import dome_opening_pressure
 from gsgcad.mechanics import analyze_shell
 from gsgcad.mechanics.shell import trace_shell
 from gsgcad.spec import load_spec
@@ -70,3 +72,15 @@ def test_every_critical_point_on_a_fine_palm_path_is_refined_and_on_the_path(tem
     assert limits and all(c.refined for c in followed.critical)
     assert all(a.kind != b.kind for a, b in zip(limits, limits[1:]))  # maxima and minima alternate
     assert all(abs(c.index[1] - c.index[0]) == 1 for c in limits)
+
+
+def test_layered_bending_brings_the_clamped_dome_to_the_reference_and_linear_bending_does_not(templates):
+    # the palm's dome alone, clamped: the chamber's pressure squeezes it, the rubber thickens and
+    # bends stiffer than at its small-strain modulus (felupe at 2 elements through the wall: 6.923
+    # kPa, 0.04 % from 4; shell 64 linear 6.03 kPa, layered 6.80)
+    spec = templates["gsg_paper"]
+    ref = dome_opening_pressure(spec, "clamped", 2)
+    linear = pressure_metrics(analyze_shell(dome_case(spec, 64, "clamped")))["opening_pressure_kPa"]
+    layered = pressure_metrics(analyze_shell(dome_case(spec, 64, "clamped") | {"bending": "layered"}))["opening_pressure_kPa"]
+    assert linear / ref < 0.9
+    assert abs(layered / ref - 1) < 0.025

@@ -156,6 +156,8 @@ def test_free_shell_has_exactly_two_rigid_modes_at_n1_and_none_at_n2():
         ({"transverse_shear": "mindlin"}, "transverse_shear"),
         ({"transverse_shear": ["physical"] * 3}, "transverse_shear"),  # 8 segments
         ({"transverse_shear": ["kirchhoff"] * 7 + [True]}, "transverse_shear[7]"),
+        ({"bending": "layered"}, "bending"),  # no rubber law to layer
+        ({"bending": "stiff", "yeoh": [0.1, 0.0, 0.0]}, "bending"),
     ],
 )
 def test_bad_case_is_refused_naming_the_field(change, field):
