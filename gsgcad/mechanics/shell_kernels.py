@@ -47,7 +47,6 @@ drop_stale(__file__, [kernels.__file__])
 
 _TWO_PI = 2.0 * math.pi
 _AY = np.array([[0, 2], [1, 2], [3, 4]] * 2)  # y entries of each nodal dof: u_r (a1, rho), u_z (a2), beta (psi, kap)
-_SHEET = (0, 1, 3, 4)  # eps_s, eps_th, kap_s, kap_th among the sheet's six strains
 
 
 @njit(cache=True)
@@ -215,10 +214,10 @@ def yeoh_stress(e, t, law, sig, cmat):
 @njit(cache=True)
 def scratch():
     """Work arrays of `element`, made once per assembly: H (5, 5), the y-coefficients AC (6, 2),
-    H A (5, 6), the strains' gradient D (5, 5) in y and C D (5, 5), the sheet's strains (6,),
-    resultants (6,) and tangent (6, 6), a layer's resultants (3,) and tangent (3, 3)."""
-    return (np.empty((5, 5)), np.empty((6, 2)), np.empty((5, 6)), np.zeros((5, 5)), np.empty((5, 5)),
-            np.zeros(6), np.empty(6), np.empty((6, 6)), np.empty(3), np.empty((3, 3)))
+    H A (5, 6), the layered sheet's strains (6,), resultants (6,) and tangent (6, 6), a layer's
+    resultants (3,) and tangent (3, 3)."""
+    return (np.empty((5, 5)), np.empty((6, 2)), np.empty((5, 6)), np.zeros(6), np.empty(6), np.empty((6, 6)),
+            np.empty(3), np.empty((3, 3)))
 
 
 @njit(cache=True)
@@ -246,7 +245,7 @@ def element(el, r0, z0, L0, R0, phi0, cmat, t, yeoh, p, skin, st, fe, ke, fp, kp
     all totals over the circumference, written in place. yeoh: [C10, C20, C30, K, layered], C10 = 0
     for the linear membrane, layered > 0 for the layered rubber sheet (`yeoh_sheet`); p: pressure per element (MPa); skin: the wetted face's distance from the
     mid-surface per element (mm, 0: the pressure acts on the mid-surface); wk: `scratch()`."""
-    H, AC, HA, D, CD, ev, s6, k6, s3, k3 = wk
+    H, AC, HA, ev, s6, k6, s3, k3 = wk
     L, R = L0[el], R0[el]
     x1, x2 = r0[el] + st[0], r0[el + 1] + st[3]
     h1, h2 = z0[el] + st[1], z0[el + 1] + st[4]
@@ -270,40 +269,41 @@ def element(el, r0, z0, L0, R0, phi0, cmat, t, yeoh, p, skin, st, fe, ke, fp, kp
     u0, u1, u3, u4 = -kap * c, -kap * s, kap * an, -ac
     v2, v3 = -s / R2, -rho * c / R2
     w0, w1, w3 = -a2 / aa, a1 / aa, -1.0
-    D[0, 0], D[0, 1], D[1, 2] = a1, a2, rr
-    D[2, 0], D[2, 1], D[2, 3], D[2, 4] = u0, u1, u3, u4
-    D[3, 2], D[3, 3] = v2, v3
-    D[4, 0], D[4, 1], D[4, 3] = w0, w1, w3
-    # the material on (eps_s, eps_th, kap_s, kap_th) = sheet entries _SHEET: the rubber's layered
-    # sheet couples stretch and bending, the linear one is block-diagonal (membrane, bending); the
-    # transverse shear stands apart in both
+    # the material: the rubber's layered sheet couples stretch (0, 1) and bending (3, 4), the linear
+    # one is block-diagonal; the transverse shear (6) stands apart in both
     g = cmat[el, 6, 6]
     if yeoh[4] > 0.0:
         ev[0], ev[1], ev[3], ev[4] = e0, e1, e2, e3
         yeoh_sheet(ev, cmat[el, 3, 3] / cmat[el, 0, 0], t[el], yeoh, s6, k6, s3, k3)
+        m00, m01, m10, m11 = k6[0, 0], k6[0, 1], k6[1, 0], k6[1, 1]
+        b00, b01, b10, b11 = k6[3, 3], k6[3, 4], k6[4, 3], k6[4, 4]
+        x00, x01, x10, x11 = k6[0, 3], k6[0, 4], k6[1, 3], k6[1, 4]  # stretch-bending coupling
+        n0, n1, q0, q1 = s6[0], s6[1], s6[3], s6[4]
     else:
-        for i in range(6):
-            for j in range(6):
-                k6[i, j] = cmat[el, i, j]
+        m00, m01, m10, m11 = cmat[el, 0, 0], cmat[el, 0, 1], cmat[el, 1, 0], cmat[el, 1, 1]
+        b00, b01, b10, b11 = cmat[el, 3, 3], cmat[el, 3, 4], cmat[el, 4, 3], cmat[el, 4, 4]
+        x00 = x01 = x10 = x11 = 0.0
+        n0, n1 = m00 * e0 + m01 * e1, m10 * e0 + m11 * e1
         if yeoh[0] > 0.0:
             yeoh_membrane(e0, e1, 0.0, t[el], yeoh, s3, k3)
-            k6[0, 0], k6[0, 1], k6[1, 0], k6[1, 1] = k3[0, 0], k3[0, 1], k3[1, 0], k3[1, 1]
-        for i in range(4):
-            s6[_SHEET[i]] = (k6[_SHEET[i], 0] * e0 + k6[_SHEET[i], 1] * e1 + k6[_SHEET[i], 3] * e2
-                             + k6[_SHEET[i], 4] * e3)
-        if yeoh[0] > 0.0:
-            s6[0], s6[1] = s3[0], s3[1]
-    C = k6
-    n0, n1, q0, q1, q2 = s6[0], s6[1], s6[3], s6[4], g * e4
-    # W's gradient gy = D^T sig and Hessian H = D^T C D + sum_i sig_i d2(strain_i)/dy2 in y
+            n0, n1 = s3[0], s3[1]
+            m00, m01, m10, m11 = k3[0, 0], k3[0, 1], k3[1, 0], k3[1, 1]
+        q0, q1 = b00 * e2 + b01 * e3, b10 * e2 + b11 * e3
+    q2 = g * e4
+    # W's gradient gy = D^T sig and Hessian H = D^T C D + sum_i sig_i d2(strain_i)/dy2 in y;
+    # C D's rows (C symmetric: the coupling x_ij = C[stretch i, bending j] = C[bending j, stretch i]),
+    # then D^T (C D) row by row over D's nonzeros
+    M0 = (m00 * a1 + x00 * u0, m00 * a2 + x00 * u1, m01 * rr + x01 * v2, x00 * u3 + x01 * v3, x00 * u4)
+    M1 = (m10 * a1 + x10 * u0, m10 * a2 + x10 * u1, m11 * rr + x11 * v2, x10 * u3 + x11 * v3, x10 * u4)
+    B2 = (x00 * a1 + b00 * u0, x00 * a2 + b00 * u1, x10 * rr + b01 * v2, b00 * u3 + b01 * v3, b00 * u4)
+    B3 = (x01 * a1 + b10 * u0, x01 * a2 + b10 * u1, x11 * rr + b11 * v2, b10 * u3 + b11 * v3, b10 * u4)
+    G = (g * w0, g * w1, 0.0, g * w3, 0.0)
     for m in range(5):
-        for k in range(4):
-            CD[k, m] = (C[_SHEET[k], 0] * D[0, m] + C[_SHEET[k], 1] * D[1, m] + C[_SHEET[k], 3] * D[2, m]
-                        + C[_SHEET[k], 4] * D[3, m])
-        CD[4, m] = g * D[4, m]
-    for i in range(5):
-        for m in range(5):
-            H[i, m] = D[0, i] * CD[0, m] + D[1, i] * CD[1, m] + D[2, i] * CD[2, m] + D[3, i] * CD[3, m] + D[4, i] * CD[4, m]
+        H[0, m] = a1 * M0[m] + u0 * B2[m] + w0 * G[m]
+        H[1, m] = a2 * M0[m] + u1 * B2[m] + w1 * G[m]
+        H[2, m] = rr * M1[m] + v2 * B3[m]
+        H[3, m] = u3 * B2[m] + v3 * B3[m] + w3 * G[m]
+        H[4, m] = u4 * B2[m]
     # the strains' second derivatives (nonzero ones): eps_s (a1 a1) = (a2 a2) = 1; eps_th (rho rho) = 1/R0^2;
     # kap_s (a1 psi) = kap s, (a1 kap) = -c, (a2 psi) = -kap c, (a2 kap) = -s, (psi psi) = kap ac, (psi kap) = an;
     # kap_th (rho psi) = -c/R0^2, (psi psi) = rho s/R0^2; gam_s = atan2(a2, a1) - psi:
