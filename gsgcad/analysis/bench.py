@@ -1,5 +1,6 @@
 """`gsgcad bench`: speed against error of every reduced palm level, measured against the
-reference level on the default template and three hard geometries.
+reference level on the default template and the hard geometries of `hard_cases` (near the
+monostable border, a thin dome, a thick deep one, stiffer rims).
 
 Errors: opening_rel_error = |F_open − F_open,ref| / F_open,ref; trigger_rel_error =
 |F_min − F_min,ref| / F_open,ref, i.e. the trough's error relative to the opening force, so it stays
@@ -11,7 +12,9 @@ both paths (palm centre and pressure: all metrics) and of the palm-centre path a
 this process.
 The worst error of each level at its finest resolution, over the hard geometries and the held-out
 ones (geometries no constant of a level was fitted on: the other templates), is that level's
-model-form error, which `analyze_palm` adds to its Richardson estimate (`level_errors.json`).
+model-form error, which `analyze_palm` adds to its Richardson estimate (`level_errors.json`); each
+geometry's own worst is kept with its rim ratio, from which a design's is read
+(`analysis.model_form`).
 Reference results are reused from `store` (docs/reference) when computed under the same palm,
 law, resolution, indenter and felupe version (`reference_store`); otherwise felupe runs and the
 result is stored.
@@ -46,7 +49,7 @@ STORE = Path(__file__).resolve().parents[2] / "docs" / "reference"
 
 def hard_cases(base: GripperSpec) -> dict[str, GripperSpec]:
     """The default template and the geometries that stress the reduced models: near the monostable
-    border, a thin dome, a thick deep one, and rim walls half, twice and 3.5 times as thick."""
+    border, a thin dome, a thick deep one, and rim walls twice and 3.5 times as thick."""
     def variant(name, **palm):
         d = spec_to_dict(base)
         d["name"] = name
@@ -61,10 +64,11 @@ def hard_cases(base: GripperSpec) -> dict[str, GripperSpec]:
         "thick_deep": variant("thick_deep", wall_thickness=1.5 * p.wall_thickness,
                               dome_rise=min(1.1 * p.dome_rise, 0.95 * _max_rise(p.base_radius, 1.5 * p.wall_thickness)),
                               chamber_height=p.chamber_height + 2),
-        # the rim wall half, twice and 3.5 times as thick (the dome's base radius shrinks by as much):
-        # a stiffer rim holds the dome nearer clamped, and the reduced levels' errors change with it
-        # (analysis.model_form); 3.5 times reaches the optimiser's stiffest rims (2 mm on a 1 mm dome)
-        "thin_rim": variant("thin_rim", rim_thickness=round(0.5 * p.rim_thickness, 6)),
+        # the rim wall twice and 3.5 times as thick (the dome's base radius shrinks by as much): a
+        # stiffer rim holds the dome nearer clamped, and the reduced levels' errors change with it
+        # (analysis.model_form); 3.5 times reaches the optimiser's stiffest rims (2 mm on a 1 mm
+        # dome). Half as thick (0.3 mm: the rim turns the fingers 70 deg open) the reference's
+        # closing path does not reach the open state, so no thinner rim than thick_deep's is measured
         "stiff_rim": variant("stiff_rim", rim_thickness=round(2 * p.rim_thickness, 6)),
         "very_stiff_rim": variant("very_stiff_rim", rim_thickness=round(3.5 * p.rim_thickness, 6)),
     }
@@ -122,7 +126,7 @@ def bench(base: GripperSpec, repeat: int = 3, progress=print, held_out: dict[str
                                                "bistability_margin", "opening_pressure_kPa",
                                                "closing_pressure_kPa", "finger_opening_deg")} | {
             "status": "ok", "held_out": name in held_out, "reused": reused, "model": ref["model"],
-            "rim_ratio": rim_ratio(spec)}
+            "rim_ratio": round(rim_ratio(spec), 9)}
         for level, resolutions in BENCH_RESOLUTIONS.items():
             for n in resolutions:
                 progress(f"{name}: {level} {n}")

@@ -2,9 +2,10 @@
 
 The bench measures each level's error against the reference level on a handful of palms
 (`level_errors.json`). One number for all of them, the worst, claimed too little where the rim
-is stiff: the shell's junction was fitted on rims as thick as the dome or thinner, and on the
-paper's palm with its rim wall 2 and 3.5 times as thick its opening pressure is 2.8 and ~6 % off
-against 1.2 % (the dome, held nearer clamped, bends as the linear small-strain bending does not).
+is stiff: the shell's junction was fitted on rims thinner than the dome, and on the paper's palm
+with its rim wall 2 and 3.5 times as thick (1.2 and 2.1 mm) its opening pressure is 2.5 and 6.2 %
+low against 1.2 % high (64 elements against the references at 8): the dome, held nearer clamped,
+bends stiffer than the shell's linear small-strain bending does (README, the dome alone).
 So the error is read against the rim's stiffness, the rim-to-dome wall thickness ratio
 rim_thickness / wall_thickness: the worst error the bench measured on any palm whose rim is no
 stiffer than the design's, linear between the ratios where that worst rises (a running maximum

@@ -254,7 +254,11 @@ def _open_state(closing: dict) -> dict[str, float]:
     """The closing path's first zero crossing of the pressure (from its start, where p >= 0): the
     open state, unloaded; its apex d (mm) and rim rotation (rad), interpolated linearly."""
     p = closing["p_kPa"]
-    i = int(np.flatnonzero((p[:-1] >= 0) & (p[1:] < 0))[0])
+    crossing = np.flatnonzero((p[:-1] >= 0) & (p[1:] < 0))
+    if crossing.size == 0:
+        raise AnalysisError(f"reference closing path: the pressure does not fall below zero from the open state "
+                            f"({p.size} samples, {p.min():.3g} to {p.max():.3g} kPa): no open state to read")
+    i = int(crossing[0])
     w = p[i] / (p[i] - p[i + 1])
     return {k: float(closing[k][i] + w * (closing[k][i + 1] - closing[k][i])) for k in ("d_mm", "rim_rot")}
 

@@ -11,6 +11,7 @@ from gsgcad.analysis.reference_model import palm_model
 from gsgcad.analysis.metrics import palm_centre_metrics, pressure_metrics
 from gsgcad.analysis.palm import run_level
 from gsgcad.analysis.snap_metrics import path_answer
+from gsgcad.errors import AnalysisError
 from gsgcad.materials import material
 
 from tests.analysis.test_reference_model import _palm, _shallow_cap
@@ -121,3 +122,13 @@ def test_other_templates_are_bistable_with_margin_at_the_reference_level(templat
     m = reference_palm(templates[template], resolution=4)
     assert m["bistable"]
     assert m["bistability_margin"] - m["model"]["rel_error_by_metric"]["F_min_N"] >= 0.1
+
+
+def test_a_closing_path_that_never_falls_below_zero_is_an_analysis_error_not_an_open_state():
+    # the paper palm's rim at 0.3 mm (the fingers 70 deg open): felupe's closing path at 4 and 8
+    # elements through the wall stayed at or above zero pressure; that was an IndexError
+    closing = {"p_kPa": np.array([0.0, 0.01, 0.02]), "d_mm": np.array([5.0, 4.9, 4.8]), "rim_rot": np.zeros(3)}
+    with pytest.raises(AnalysisError, match="does not fall below zero"):
+        _open_state(closing)
+    closing["p_kPa"] = np.array([0.02, 0.01, -0.01])
+    assert _open_state(closing)["d_mm"] == pytest.approx(4.85)
