@@ -141,7 +141,7 @@ def shell_case(spec: GripperSpec, dome_elements: int = 32, load: str = "point", 
 def dome_case(spec: GripperSpec, dome_elements: int = 64, edge: str = "roller") -> dict:
     """The palm's dome alone as a shell case under chamber pressure (`shell_case`'s "pressure"
     load, material and sheet), its rim "clamped" or on a "roller" (held axially, free to slide and
-    turn): the textbook caps the reference level also runs (`reference_palm(rim=...)`), to measure
+    turn): the textbook caps the reference level also runs (`reference.dome_opening_pressure`), to measure
     the dome's own error apart from the rim junction's. Elements graded towards the rim as the
     palm's unfused dome is (RIM_GRADING)."""
     case = shell_case(spec, dome_elements, "pressure")

@@ -7,8 +7,10 @@ path (chamber pressure, started with the apex displacement prescribed), both by 
 continuation on an axisymmetric, nearly incompressible Yeoh model (see reference_model for
 supports and loads), and returns the metrics of DESIGN.md §2 (computed by gsgcad.analysis.metrics,
 as for the other levels) with the paths and the model's accuracy. Lengths mm, forces N, pressures
-kPa, energies mJ. The displacement d is the mid-surface apex's, positive downwards; F > 0 pushes the
-palm centre down (towards open), F < 0 holds it back (the object pushing up). The finger opening is
+kPa, energies mJ. `dome_opening_pressure(spec, rim)`: the opening pressure of the dome alone,
+clamped or on a roller (the shell's dome measured apart from its junction). The displacement d is
+the mid-surface apex's, positive downwards; F > 0 pushes the palm centre down (towards open),
+F < 0 holds it back (the object pushing up). The finger opening is
 the rim's rotation at the open state, read as the turn of the line across the rim block's bottom
 (the shell level's rim rotation), where the closing path below crosses zero pressure. The opening
 pressure is the pressure path's limit point (the path stops just past it). The closing pressure is

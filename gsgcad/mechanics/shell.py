@@ -49,7 +49,7 @@ The shell case (a dict, e.g. parsed JSON; units mm, N, MPa, rad):
   the default) or, "layered", the Yeoh sheet at each of three layers' Green strains E + zeta K
   (`shell_kernels.yeoh_sheet`): the rubber bends at its membrane's stretch. A cap squeezed by
   its pressure thickens and bends stiffer: the palm's dome alone, clamped, opens 12-17 % below
-  felupe's solid with linear bending, within 2 % layered but the thick dome's +6 %
+  felupe's solid with linear bending on five of six bench domes, within 2 % layered but the thick dome's +6 %
   (`benchmarks/dome_alone.py`). The palm's shell case keeps linear bending: its junction was
   fitted with it.
 - transverse_shear: "kirchhoff" (the default) holds the director normal by a penalty;

@@ -166,8 +166,8 @@ class Mesh:
         three layers through the thickness is the Yeoh sheet at its own Green strains E + zeta K
         (`shell_kernels.yeoh_sheet`), so the rubber bends at the stretch the membrane is at: a dome
         squeezed by its chamber's pressure stiffens in bending, as the solid does (the palm's dome
-        alone, clamped: opening pressure 12-17 % below the reference's with linear bending, within
-        2 % but the thick dome's +6 % layered; `benchmarks/dome_alone.py`)."""
+        alone, clamped: opening pressure 12-17 % below the reference's on five of six bench domes with
+        linear bending, within 2 % but the thick dome's +6 % layered; `benchmarks/dome_alone.py`)."""
         cmat = self.material()
         sig = np.matmul(cmat, e[:, :, None])[:, :, 0]
         if self.yeoh:

@@ -243,8 +243,9 @@ def element(el, r0, z0, L0, R0, phi0, cmat, t, yeoh, p, skin, st, fe, ke, fp, kp
     """Element el at nodal state st [u_r1, u_z1, beta1, u_r2, u_z2, beta2]: internal force fe (6,),
     stiffness ke (6, 6), follower-pressure load fp (6,) and its derivative kp = dfp/dq (6, 6),
     all totals over the circumference, written in place. yeoh: [C10, C20, C30, K, layered], C10 = 0
-    for the linear membrane, layered > 0 for the layered rubber sheet (`yeoh_sheet`); p: pressure per element (MPa); skin: the wetted face's distance from the
-    mid-surface per element (mm, 0: the pressure acts on the mid-surface); wk: `scratch()`."""
+    for the linear membrane, layered > 0 for the layered rubber sheet (`yeoh_sheet`); p: pressure
+    per element (MPa); skin: the wetted face's distance from the mid-surface per element (mm, 0:
+    the pressure acts on the mid-surface); wk: `scratch()`."""
     H, AC, HA, ev, s6, k6, s3, k3 = wk
     L, R = L0[el], R0[el]
     x1, x2 = r0[el] + st[0], r0[el + 1] + st[3]
