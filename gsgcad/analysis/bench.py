@@ -208,14 +208,14 @@ def write_level_errors(errors: dict) -> None:
 
 
 def bench_table(result: dict) -> str:
-    lines = [f"{'case':<14}{'level':<7}{'n':>4}{'force s':>9}{'all s':>8}{'opening err':>13}{'trough err':>12}{'pressure err':>14}{'closing err':>13}{'finger err':>12}",
-             "-" * 106]
+    lines = [f"{'case':<16}{'level':<7}{'n':>4}{'force s':>9}{'all s':>8}{'opening err':>13}{'trough err':>12}{'pressure err':>14}{'closing err':>13}{'finger err':>12}",
+             "-" * 108]
     fmt = lambda x: "—" if x is None else f"{x:.3f}"  # noqa: E731
     for r in result["rows"]:
         if r["status"] != "ok":
-            lines.append(f"{r['case']:<14}{r['level']:<7}{r['resolution']:>4}  failed: {r['status']}")
+            lines.append(f"{r['case']:<16}{r['level']:<7}{r['resolution']:>4}  failed: {r['status']}")
             continue
-        lines.append(f"{r['case']:<14}{r['level']:<7}{r['resolution']:>4}{r.get('point_time_s', float('nan')):>9.3f}"
+        lines.append(f"{r['case']:<16}{r['level']:<7}{r['resolution']:>4}{r.get('point_time_s', float('nan')):>9.3f}"
                      f"{r['wall_time_s']:>8.3f}"
                      f"{fmt(r['opening_rel_error']):>13}{fmt(r['trigger_rel_error']):>12}"
                      f"{fmt(r.get('pressure_rel_error')):>14}{fmt(r.get('closing_rel_error')):>13}"
