@@ -40,7 +40,8 @@ def asymmetric_onset(spec: GripperSpec, resolution: int, pressure: bool = True, 
                 out[load] = None
                 continue
             path = trace_shell(shell_case(spec, resolution, load), start=opened.u)
-        path = path or trace_shell(shell_case(spec, resolution, load))
+        elif path is None:
+            path = trace_shell(shell_case(spec, resolution, load))
         paths[load] = path
         res = path.result
         if res.status != "ok":

@@ -56,10 +56,13 @@ def design_error(level_table: dict, spec: GripperSpec) -> dict:
         return dict(level_table)
     ratio = rim_ratio(spec)
     measured = [(p["rim_ratio"], p["rel_error"]) for p in points if p["rel_error"] is not None]
-    lo, hi = min(x for x, _ in measured), max(x for x, _ in measured)
     e = rim_envelope(measured, ratio)
-    where = (f"rim/wall thickness {ratio:.3g}: the worst of the measured palms with rims no stiffer "
-             f"(measured at {lo:.3g}-{hi:.3g})" if e is not None else
-             f"rim/wall thickness {ratio:.3g} is outside the measured {lo:.3g}-{hi:.3g}: no error measured")
+    if not measured:
+        where = "no palm measured by rim: no error measured"
+    else:
+        span = f"{min(x for x, _ in measured):.3g}-{max(x for x, _ in measured):.3g}"
+        where = (f"rim/wall thickness {ratio:.3g}: the worst of the measured palms with rims no stiffer "
+                 f"(measured at {span})" if e is not None else
+                 f"rim/wall thickness {ratio:.3g} is outside the measured {span}: no error measured")
     return {"rel_error": e, "finger_rel_error": level_table.get("finger_rel_error"),
             "source": f"{level_table['source']}; {where}"}

@@ -39,13 +39,12 @@ ORDER = 2  # both levels' elements converge as h² in these loads
 SCALES = {"trigger_force_N": "opening_force_N", "closing_pressure_kPa": "opening_pressure_kPa"}
 
 
-def level_errors(spec: GripperSpec | None = None) -> dict:
-    """Measured model-form relative error of each reduced level against the reference level: for
-    `spec`'s rim where the bench measured by rim (`model_form.design_error`), else the worst
-    measured. Unmeasured is infinite: no claim of accuracy can be made there."""
+def level_errors(spec: GripperSpec) -> dict:
+    """Measured model-form relative error of each reduced level against the reference level, for
+    `spec`'s rim (`model_form.design_error`). Unmeasured is infinite: no claim of accuracy can be
+    made there."""
     table = json.loads(resources.files("gsgcad.analysis").joinpath("level_errors.json").read_text())
-    if spec is not None:
-        table = {k: design_error(v, spec) for k, v in table.items()}
+    table = {k: design_error(v, spec) for k, v in table.items()}
     unknown = lambda x: float("inf") if x is None else x  # noqa: E731
     return {k: v | {"rel_error": unknown(v["rel_error"]), "finger_rel_error": unknown(v.get("finger_rel_error"))}
             for k, v in table.items()}

@@ -282,11 +282,16 @@ def dome_opening_pressure(spec: GripperSpec, rim: Rim, resolution: int = 2) -> f
     if rim == "wall":
         raise ValueError("the dome alone: rim 'clamped' or 'roller'")
     model = palm_model(palm_mesh(spec, resolution, rim), hyperelastic(material(spec.palm.material)), None)
-    path = pressure_path(model, 2.5 * spec.palm.dome_rise)
+    return _opening_pressure(pressure_path(model, 2.5 * spec.palm.dome_rise),
+                             f"reference dome ({rim} rim, resolution {resolution})")
+
+
+def _opening_pressure(path: dict, what: str) -> float:
+    """The opening pressure (kPa) of a traced `pressure_path`; AnalysisError naming `what` if the
+    pressure has no limit point on it."""
     answer = path_answer(path["d_mm"], path["p_kPa"])
     if answer is None:
-        raise AnalysisError(f"reference dome ({rim} rim, resolution {resolution}): the pressure rises to "
-                            f"d = {path['d_mm'][-1]:.3g} mm without a limit point")
+        raise AnalysisError(f"{what}: the pressure rises to d = {path['d_mm'][-1]:.3g} mm without a limit point")
     return pressure_metrics(answer)["opening_pressure_kPa"]
 
 
@@ -303,15 +308,12 @@ def _run(spec, law, resolution, radius, max_displacement, rim, grading) -> dict:
     # the model is left at the palm-centre path's last state: next to the open state when there is one
     closing = closing_path(model, max_displacement) if answer["stable_states"] else None
     pres = pressure_path(palm_model(mesh, law, None), max_displacement)
-    answer_p = path_answer(pres["d_mm"], pres["p_kPa"])
-    if answer_p is None:
-        raise AnalysisError(f"reference pressure path (resolution {resolution}): the pressure rises to "
-                            f"d = {pres['d_mm'][-1]:.3g} mm without a limit point")
+    p_open = _opening_pressure(pres, f"reference pressure path (resolution {resolution})")
     m = palm_centre_metrics(answer)
     # F_min shows how far a monostable palm is from the border, where the margin is just 0
     low = [c for c in answer["limit_points"] if c["kind"] == "min"]
     m["F_min_N"] = low[0]["load_factor"] if low else None
-    m["opening_pressure_kPa"] = pressure_metrics(answer_p)["opening_pressure_kPa"]
+    m["opening_pressure_kPa"] = p_open
     m["closing_pressure_kPa"] = None
     if closing is not None:
         m["closing_pressure_kPa"] = _closing_pressure(closing["p_kPa"], closing["s_mm"])
