@@ -27,7 +27,8 @@ from gsgcad.spec import GripperSpec
 # references at 8 with the nearly incompressible sheet (shell 64 el., F_min - F_min,ref over
 # F_open: +1.6, +0.3, +1.5, -1.3 % on gsg_paper, near_border, thin_dome, thick_deep; held out
 # berry_small +0.9, large_50 +1.5 %); 0.66-0.68 would bring the first three within 1 % but take
-# thick_deep to -2.2 to -3.0 % and the thin dome's finger opening from 6.9 to 8.8-11 % off.
+# thick_deep to -2.2 to -3.0 % and the thin dome's finger opening (the block's turn) from 2.2 to
+# 3.6-5.1 % wide.
 # (Fitted and rescanned with the Kirchhoff rim wall; with its physical shear, see shell_case.)
 JUNCTION_BENDING = 0.7
 
@@ -39,10 +40,10 @@ JUNCTION_BENDING = 0.7
 # F_open off (gsg_paper, near_border, thin_dome, thick_deep, berry_small, large_50; equal elements
 # and the fused stretch's share by angle: -2.5, -0.9, -9.2, -3.5, -2.2, -2.1 %), the opening
 # pressure +0.1, 0.0, -0.1, +0.1, +0.1, -0.2 % (+0.4, +0.1, +0.7, +0.3, +0.3, 0.0 %), the finger
-# opening +0.2 to +1.6 % (+0.5 to +4.8 %), the closing pressure -0.1 to -0.5 % of the opening
-# pressure (graded only). Grading towards the apex instead, where the point load sits, made every
-# one of them worse. (The equal
-# elements' numbers are the Kirchhoff wall's; the graded ones moved < 0.1 % with its shear.)
+# opening (the block's turn) +0.2 to +1.5 % (+0.8 to +4.7 %), the closing pressure -0.1 to -0.5 %
+# of the opening pressure (graded only). Grading towards the apex instead, where the point load
+# sits, made every one of them worse. (The equal elements' numbers but the finger opening's are the
+# Kirchhoff wall's; the graded ones moved < 0.1 % with its shear.)
 RIM_GRADING = 0.5
 FUSED_SHARE = 2
 
@@ -91,9 +92,9 @@ def shell_case(spec: GripperSpec, dome_elements: int = 32, load: str = "point", 
         # 64 elements against the references: opening pressure +1.2, -1.6, -0.5, +2.4, +1.4, +0.9 %
         # (Kirchhoff wall +1.7, -1.2, -0.3, +3.1, +1.9, +1.4 on gsg_paper, near_border, thin_dome,
         # thick_deep, berry_small, large_50), trough +0.5, -0.5, +1.3, -2.5, -0.3, +0.5 % of F_open
-        # (+1.7, +0.3, +1.6, -1.2, +0.9, +1.5), finger opening -0.6, +2.7, +7.8, —, -0.4, -0.2 %
-        # (-1.8, +0.4, +6.8, —, -1.8, -1.4), opening force 0.04-0.16 % lower. The dome keeps
-        # the Kirchhoff penalty (under physical shear the apex point load's deflection grows
+        # (+1.7, +0.3, +1.6, -1.2, +0.9, +1.5), finger opening (the block's turn) -2.8, -0.1, +2.2,
+        # —, -2.5, -2.6 % (-4.0, -2.4, +1.2, —, -3.9, -3.8), opening force 0.04-0.16 % lower. The
+        # dome keeps the Kirchhoff penalty (under physical shear the apex point load's deflection grows
         # without bound as the mesh refines), and so do the link and the block element: the block
         # is no shell (as wide as the wall, t/cos(phi_rim) tall), its stiffness is
         # JUNCTION_BENDING's, fitted with the director held normal; shear there too would take
@@ -108,7 +109,11 @@ def shell_case(spec: GripperSpec, dome_elements: int = 32, load: str = "point", 
         "edges": {"start": "apex", "end": "clamped"},
         "loads": {},
         "control": {"dof": "apex_z", "max_abs": TRAVEL * spec.palm.dome_rise},
-        "record": [{"node": dome_elements, "dof": "rot"}],  # the rim's rotation: the fingers' swing
+        # the fingers' swing: the turn of the rim block, whose centroid is the link's outer node (the
+        # wall's first): the joints hang from the block's bottom face, whose turn the reference
+        # reads. The dome's end node turns with the dome's edge, bent across the link: there the
+        # thin dome's open state read 7.7 % wide of the reference's, at the block 2.2 % (64 el.)
+        "record": [{"node": dome_elements + 1, "dof": "rot"}],
     }
     if load == "point":
         case["loads"] = {"apex": -1.0}
