@@ -1,15 +1,16 @@
 """The palm's shell case: its rim wall's physical transverse shear and its pressure path's step
 limit keep the pressure path whole; its closing pressure is the open state's; its dome alone
-against the reference's."""
+against the reference's; its finger opening is the rim block's turn."""
 
 import numpy as np
 import pytest
 
-from gsgcad.analysis.bench import hard_cases
+from gsgcad.analysis.bench import REFERENCE_INDENTER_MM, STORE, hard_cases
 from gsgcad.analysis.metrics import pressure_metrics
 from gsgcad.analysis.palm import run_level
 from gsgcad.analysis.palm_shell import dome_case, shell_case
 from gsgcad.analysis.reference import dome_opening_pressure
+from gsgcad.analysis.reference_store import load_reference, reference_key
 from gsgcad.mechanics import analyze_shell
 from gsgcad.mechanics.shell import trace_shell
 from gsgcad.spec import load_spec
@@ -84,3 +85,25 @@ def test_layered_bending_brings_the_clamped_dome_to_the_reference_and_linear_ben
     layered = pressure_metrics(analyze_shell(dome_case(spec, 64, "clamped") | {"bending": "layered"}))["opening_pressure_kPa"]
     assert linear / ref < 0.9
     assert abs(layered / ref - 1) < 0.025
+
+
+def test_the_finger_opening_is_the_rim_blocks_turn_as_the_references_bottom_face_reads_it(templates):
+    # the joints hang from the rim block's bottom face, whose chord felupe's solid turns by; the
+    # shell's block is centred on the link's outer node. The dome's end node, read until session 9,
+    # turns with the dome's edge bent across the link: 7-8 % wide of the solid on the thin dome
+    spec = load_spec(ROOT / "templates" / "gsg_paper.yaml")
+    cases = hard_cases(spec) | {k: templates[k] for k in ("berry_small", "large_50")}
+    for name in ("gsg_paper", "near_border", "thin_dome", "berry_small", "large_50"):
+        ref = load_reference(STORE, name, reference_key(cases[name], REFERENCE_INDENTER_MM, 8))
+        assert ref is not None, f"no stored reference at 8 for {name}"
+        n = 32
+        case = shell_case(cases[name], n, "point")
+        case["record"] = [{"node": n, "dof": "rot"}, {"node": n + 1, "dof": "rot"}]
+        answer = analyze_shell(case)
+        opened = [s["record"] for s in answer["stable_states"] if s["displacement"] != 0.0]
+        dome_edge, block = (abs(np.degrees(v)) for v in opened[0].values())
+        shell = run_level(cases[name], "shell", n, pressure=False).metrics["finger_opening_deg"]
+        assert shell == pytest.approx(block, rel=1e-12)
+        assert block == pytest.approx(ref["finger_opening_deg"], rel=0.03)
+        if name == "thin_dome":
+            assert dome_edge > 1.06 * ref["finger_opening_deg"]
