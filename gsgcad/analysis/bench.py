@@ -7,7 +7,9 @@ Errors: opening_rel_error = |F_open − F_open,ref| / F_open,ref; trigger_rel_er
 defined where a level or the reference is monostable (F_min > 0, no trigger force);
 pressure_rel_error = |p_open − p_open,ref| / p_open,ref; closing_rel_error = |p_close −
 p_close,ref| / p_open,ref (like the trough's); finger_rel_error the same of the rim's
-rotation at the open state (the fingers' swing). Times: median wall time of `repeat` runs of
+rotation at the open state (the fingers' swing), stroke_rel_error of the open stroke;
+barrier_rel_error = |E − E_ref| / (F_open,ref × stroke_ref), the energy barrier's error relative
+to the path's work scale (near the border the barrier itself goes to zero). Times: median wall time of `repeat` runs of
 both paths (palm centre and pressure: all metrics) and of the palm-centre path alone (the forces) in
 this process.
 The worst error of each level at its finest resolution, over the hard geometries and the held-out
@@ -27,7 +29,7 @@ import statistics
 from importlib import resources
 from pathlib import Path
 
-from gsgcad.analysis.model_form import rim_ratio
+from gsgcad.analysis.model_form import OWN_ERRORS, rim_ratio, work_scale
 from gsgcad.analysis.palm import run_level
 from gsgcad.analysis.reference import reference_palm
 from gsgcad.analysis.reference_store import load_reference, reference_key, save_reference
@@ -93,6 +95,14 @@ def _relative_error(m: dict, ref: dict, key: str, scale_key: str | None = None) 
     return None if v is None or vr is None else abs(v - vr) / abs(scale)
 
 
+def _barrier_error(m: dict, ref: dict) -> float | None:
+    """The energy barriers' difference over the reference's work scale; None unless both are
+    bistable (a monostable palm's barrier is no barrier)."""
+    if not (m.get("bistable") and ref.get("bistable")):
+        return None
+    return abs(m["energy_barrier_mJ"] - ref["energy_barrier_mJ"]) / work_scale(ref)
+
+
 def _reference(name: str, spec: GripperSpec, store: Path | None, progress) -> tuple[dict, bool]:
     """The reference result of `spec` (stored under `name`) at the finest stored resolution, else
     run at the coarsest of REFERENCE_RESOLUTIONS; and whether it was reused."""
@@ -124,7 +134,8 @@ def bench(base: GripperSpec, repeat: int = 3, progress=print, held_out: dict[str
             continue
         reference[name] = {k: ref[k] for k in ("opening_force_N", "F_min_N", "trigger_force_N", "bistable",
                                                "bistability_margin", "opening_pressure_kPa",
-                                               "closing_pressure_kPa", "finger_opening_deg")} | {
+                                               "closing_pressure_kPa", "finger_opening_deg",
+                                               "open_stroke_mm", "energy_barrier_mJ")} | {
             "status": "ok", "held_out": name in held_out, "reused": reused, "model": ref["model"],
             "rim_ratio": round(rim_ratio(spec), 9)}
         for level, resolutions in BENCH_RESOLUTIONS.items():
@@ -146,6 +157,8 @@ def bench(base: GripperSpec, repeat: int = 3, progress=print, held_out: dict[str
                              "closing_rel_error": _relative_error(m, reference[name], "closing_pressure_kPa",
                                                                   "opening_pressure_kPa"),
                              "finger_rel_error": _relative_error(m, reference[name], "finger_opening_deg"),
+                             "stroke_rel_error": _relative_error(m, reference[name], "open_stroke_mm"),
+                             "barrier_rel_error": _barrier_error(m, reference[name]),
                              "opening_force_N": m["opening_force_N"], "F_min_N": m["F_min_N"]})
     return {"reference": reference, "rows": rows, "level_errors": level_form_errors(rows, reference)}
 
@@ -158,11 +171,11 @@ def _trough(run) -> float | None:
 
 def level_form_errors(rows: list[dict], reference: dict | None = None) -> dict:
     """Each level's worst error over the geometries at its finest benched resolution: `rel_error`
-    of the forces and the pressures (what `analyze_palm`'s tolerance is about), and
-    `finger_rel_error` of the finger opening; and `by_rim`, each geometry's worst with its rim
-    ratio (where `reference` gives it), from which `model_form.design_error` reads a design's. A
-    geometry it or the reference could not answer is named in `source` (its error there is unknown,
-    not small)."""
+    of the forces and the pressures (what `analyze_palm`'s tolerance is about), and each of
+    `model_form.OWN_ERRORS` (finger opening, open stroke, energy barrier); and `by_rim`, each
+    geometry's worst with its rim ratio (where `reference` gives it), from which
+    `model_form.design_error` reads a design's. A geometry it or the reference could not answer is
+    named in `source` (its error there is unknown, not small)."""
     unmeasured = sorted(k for k, v in (reference or {}).items() if v.get("status") != "ok")
     out = {}
     for level, resolutions in BENCH_RESOLUTIONS.items():
@@ -170,17 +183,18 @@ def level_form_errors(rows: list[dict], reference: dict | None = None) -> dict:
         ok = [r for r in finest if r["status"] == "ok"]
         worst = {r["case"]: max((e for e in _form_errors(r) if e is not None), default=None) for r in ok}
         errs = [e for e in worst.values() if e is not None]
-        finger = [r["finger_rel_error"] for r in ok if r.get("finger_rel_error") is not None]
         failed = sorted(r["case"] for r in finest if r["status"] != "ok")
-        source = (f"gsgcad bench: worst error of opening force, trough, opening and closing pressure (finger opening: "
-                  f"its own) against the reference level at {resolutions[-1]} elements on "
+        source = (f"gsgcad bench: worst error of opening force, trough, opening and closing pressure (finger opening, "
+                  f"open stroke, energy barrier: their own) against the reference level at {resolutions[-1]} elements on "
                   f"{', '.join(sorted(r['case'] for r in ok)) or 'no geometry'}")
         if failed:
             source += f"; {level} failed on {', '.join(failed)}"
         if unmeasured:
             source += f"; the reference failed on {', '.join(unmeasured)}"
-        out[level] = {"rel_error": max(errs) if errs else None, "finger_rel_error": max(finger) if finger else None,
-                      "source": source}
+        out[level] = {"rel_error": max(errs) if errs else None, "source": source}
+        for key, _, _ in OWN_ERRORS:
+            own = [r[key] for r in ok if r.get(key) is not None]
+            out[level][key] = max(own) if own else None
         by_rim = [{"case": case, "rim_ratio": reference[case]["rim_ratio"], "rel_error": e}
                   for case, e in sorted(worst.items()) if "rim_ratio" in (reference or {}).get(case, {})]
         if by_rim:
@@ -208,9 +222,9 @@ def write_level_errors(errors: dict) -> None:
 
 
 def bench_table(result: dict) -> str:
-    lines = [f"{'case':<16}{'level':<7}{'n':>4}{'force s':>9}{'all s':>8}{'opening err':>13}{'trough err':>12}{'pressure err':>14}{'closing err':>13}{'finger err':>12}",
-             "-" * 108]
-    fmt = lambda x: "—" if x is None else f"{x:.3f}"  # noqa: E731
+    lines = [f"{'case':<16}{'level':<7}{'n':>4}{'force s':>9}{'all s':>8}{'opening err':>13}{'trough err':>12}{'pressure err':>14}{'closing err':>13}{'finger err':>12}{'stroke err':>12}{'barrier err':>13}",
+             "-" * 133]
+    fmt = lambda x, digits=3: "—" if x is None else f"{x:.{digits}f}"  # noqa: E731
     for r in result["rows"]:
         if r["status"] != "ok":
             lines.append(f"{r['case']:<16}{r['level']:<7}{r['resolution']:>4}  failed: {r['status']}")
@@ -219,7 +233,8 @@ def bench_table(result: dict) -> str:
                      f"{r['wall_time_s']:>8.3f}"
                      f"{fmt(r['opening_rel_error']):>13}{fmt(r['trigger_rel_error']):>12}"
                      f"{fmt(r.get('pressure_rel_error')):>14}{fmt(r.get('closing_rel_error')):>13}"
-                     f"{fmt(r.get('finger_rel_error')):>12}")
+                     f"{fmt(r.get('finger_rel_error')):>12}{fmt(r.get('stroke_rel_error')):>12}"
+                     f"{fmt(r.get('barrier_rel_error'), 4):>13}")
     lines.append(f"reference (felupe, axisymmetric Yeoh, {REFERENCE_INDENTER_MM:g} mm indenter; n: quad9 "
                  f"elements through the wall; time: its felupe runs, at n, n/2 and n/4):")
     for name, ref in result["reference"].items():
@@ -234,6 +249,7 @@ def bench_table(result: dict) -> str:
                      f"{ref['model']['wall_time_s']:.0f} s{' (stored)' if ref.get('reused') else ''}, "
                      f"est. error {ref['model']['estimated_rel_error']:.2g}")
     for level, e in result["level_errors"].items():
-        lines.append(f"model-form error, {level}: " + ("unknown" if e["rel_error"] is None else f"{e['rel_error']:.3f}")
-                     + "; finger opening " + ("unknown" if e.get("finger_rel_error") is None else f"{e['finger_rel_error']:.3f}"))
+        known = lambda x, digits: "unknown" if x is None else fmt(x, digits)  # noqa: E731
+        own = "".join(f"; {metric.rsplit('_', 1)[0].replace('_', ' ')} {known(e.get(key), 4)}" for key, metric, _ in OWN_ERRORS)
+        lines.append(f"model-form error, {level}: {known(e['rel_error'], 3)}{own}")
     return "\n".join(lines)

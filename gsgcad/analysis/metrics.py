@@ -14,6 +14,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.interpolate import CubicSpline
 
 
 @dataclass(frozen=True)
@@ -61,13 +62,77 @@ def read_path(answer: dict, sign: float = -1.0) -> tuple[np.ndarray, np.ndarray,
         open_at=open_at)
 
 
-def _barrier(d: np.ndarray, F: np.ndarray, d_open: float) -> float:
-    """Area of the negative lobe of F(d) ending at the open state, N·mm = mJ."""
+def _barrier(d: np.ndarray, F: np.ndarray, d_open: float, branch: np.ndarray | None = None) -> float:
+    """Area of the negative lobe of F(d) ending at the open state, N·mm = mJ.
+
+    The lobe's samples are the continuation's steps, a dozen or two: the trapezoidal rule on them
+    read the barrier 0.4-1.5 % low on the bench's bistable palms at 16 shell elements (5.6 % near
+    the border) against steps a quarter as long. Cubic splines of d and F in the samples' chord
+    length (the path may turn back in d) read it within 0.05 % there. A path that switches branch
+    (`branch`, per sample) turns a corner there: one spline per branch, straight between them. The
+    lobe runs from F's zero where it falls below zero before the lobe to its zero at the open state
+    (a refined zero-load state lies within ~1e-10 of F = 0, on either side)."""
     i_open = int(np.searchsorted(np.maximum.accumulate(d), d_open))
     i = i_open - 1
     while i > 0 and F[i] < 0:
         i -= 1
-    # from the zero crossing before the lobe to the open state, both ends at F = 0
+    lo, hi = max(i - 1, 0), min(i_open + 2, len(d))
+    neg = F[lo:hi] < 0
+    falls = lo + np.flatnonzero(~neg[:-1] & neg[1:])
+    rises = lo + np.flatnonzero(neg[:-1] & ~neg[1:])
+    rises = rises[rises > falls[0]] if falls.size else rises
+    if not falls.size or not rises.size or not np.all(np.isfinite(d[lo:hi]) & np.isfinite(F[lo:hi])):
+        return _trapezoid_barrier(d, F, i, i_open, d_open)  # the lobe is not bracketed by samples
+    a, b = falls[0], rises[0]
+    br = np.zeros(len(d), int) if branch is None else np.asarray(branch)
+    # pieces as index ranges: each branch's run of samples, and the straight step between two runs
+    new = lo + 1 + np.flatnonzero(np.diff(br[lo:hi]) != 0)
+    runs = list(zip([lo, *new], [*(new - 1), hi - 1]))
+    pieces = runs + [(j1, j1 + 1) for _, j1 in runs[:-1]]
+    return -sum(_piece_area(d[j0:j1 + 1], F[j0:j1 + 1], a - j0, b - j0) for j0, j1 in pieces)
+
+
+def _piece_area(dd: np.ndarray, ff: np.ndarray, fall: int, rise: int) -> float:
+    """∫ F dd over the part of one smooth piece of the path inside the lobe, whose F falls through
+    zero in the piece's step `fall` (from sample fall to fall + 1) and rises back in step `rise`
+    (indices local to the piece; out of range where the lobe begins before it or ends after it):
+    on cubic splines in chord length from 4 samples up, else straight."""
+    last = len(dd) - 1
+    if fall > last - 1 or rise < 0 or last < 1:
+        return 0.0
+    if len(dd) >= 4:
+        span = lambda x: max(float(np.ptp(x)), 1e-300)  # noqa: E731
+        tau = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(dd) / span(dd), np.diff(ff) / span(ff)))])
+        if np.all(np.diff(tau) > 0):
+            ds, fs = CubicSpline(tau, dd), CubicSpline(tau, ff)
+            t0 = _zero(fs, tau, ff, fall) if fall >= 0 else tau[0]
+            t1 = _zero(fs, tau, ff, rise) if rise <= last - 1 else tau[-1]
+            knots = np.concatenate([[t0], tau[(tau > t0) & (tau < t1)], [t1]])
+            x, w = np.polynomial.legendre.leggauss(5)  # exact on each step: F d' is a quintic there
+            mid, half = (knots[1:] + knots[:-1]) / 2, (knots[1:] - knots[:-1]) / 2
+            t = mid[:, None] + half[:, None] * x
+            return float(np.sum(half * ((fs(t) * ds(t, 1)) @ w)))
+    x, y = dd.astype(float), ff.astype(float)
+    start, end = max(fall, 0), min(rise + 1, last)
+    x, y = x[start:end + 1].copy(), y[start:end + 1].copy()
+    if fall >= 0:  # the linear zero in the first step
+        x[0], y[0] = dd[fall] + ff[fall] / (ff[fall] - ff[fall + 1]) * (dd[fall + 1] - dd[fall]), 0.0
+    if rise <= last - 1:
+        x[-1], y[-1] = dd[rise] + ff[rise] / (ff[rise] - ff[rise + 1]) * (dd[rise + 1] - dd[rise]), 0.0
+    return float(np.trapezoid(y, x))
+
+
+def _zero(fs: CubicSpline, tau: np.ndarray, ff: np.ndarray, k: int) -> float:
+    """The spline's zero between samples k and k + 1, where F changes sign (the linear one if the
+    spline has none there: it can only be within rounding of a sample that is itself ~0)."""
+    lo, hi = tau[k], tau[k + 1]
+    roots = [t for t in fs.solve(0.0, extrapolate=False) if lo <= t <= hi]
+    return float(roots[0]) if roots else float(lo + ff[k] / (ff[k] - ff[k + 1]) * (hi - lo))
+
+
+def _trapezoid_barrier(d: np.ndarray, F: np.ndarray, i: int, i_open: int, d_open: float) -> float:
+    """The lobe's area by the trapezoidal rule, from the linear zero crossing after sample i to
+    the open state at d_open."""
     w = F[i] / (F[i] - F[i + 1])
     d0 = d[i] + w * (d[i + 1] - d[i])
     dd = np.concatenate([[d0], d[i + 1:i_open], [d_open]])
@@ -84,7 +149,7 @@ def palm_centre_metrics(answer: dict) -> dict:
     if r.peak is None or r.trough is None or r.trough >= 0 or r.open_at is None:
         return out
     out.update(trigger_force_N=-r.trough, bistable=True, bistability_margin=-r.trough / r.peak,
-               energy_barrier_mJ=_barrier(d, F, r.open_at), open_stroke_mm=r.open_at)
+               energy_barrier_mJ=_barrier(d, F, r.open_at, answer["path"].get("branch")), open_stroke_mm=r.open_at)
     rim = [s["record"] for s in answer["stable_states"] if "record" in s and abs(s["displacement"]) == r.open_at]
     if rim:
         # the joint and finger turn rigidly with the rim (nothing loads them on this path)

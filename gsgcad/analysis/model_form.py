@@ -16,6 +16,23 @@ from __future__ import annotations
 
 from gsgcad.spec import GripperSpec
 
+# The metrics that carry their own error estimate, apart from the forces and pressures the
+# tolerance is about: (its key in level_errors.json and the bench's rows, the metric, its key in
+# the answer's `model`). Each is the worst the bench measured over every palm (these follow the
+# dome, not the rim: the finger opening's and the stroke's worst are on templates, the barrier's
+# on the paper palm). The energy barrier's is relative to the work scale F_open x open stroke (as
+# the trough's to F_open): near the monostable border the barrier itself goes to zero.
+OWN_ERRORS = (("finger_rel_error", "finger_opening_deg", "finger_opening_rel_error"),
+              ("stroke_rel_error", "open_stroke_mm", "open_stroke_rel_error"),
+              ("barrier_rel_error", "energy_barrier_mJ", "energy_barrier_rel_error"))
+
+
+def work_scale(metrics: dict) -> float | None:
+    """F_open x open stroke (N mm = mJ), the scale of the energy barrier's error; None without an
+    open state."""
+    f, s = metrics.get("opening_force_N"), metrics.get("open_stroke_mm")
+    return None if f is None or s is None else f * s
+
 
 def rim_ratio(spec: GripperSpec) -> float:
     """The rim wall's thickness over the dome's (dimensionless): how stiffly the rim holds the dome."""
@@ -48,9 +65,9 @@ def rim_envelope(points: list[tuple[float, float]], ratio: float) -> float | Non
 
 def design_error(level_table: dict, spec: GripperSpec) -> dict:
     """One level's entry of `level_errors.json` for `spec`: `rel_error` from its measured points
-    (`by_rim`) at the spec's rim ratio (None outside them), `finger_rel_error` the worst measured
-    (the finger opening's error follows the dome, not the rim: the thin dome's is the largest), and
-    `source` saying which. A table without points (an old one) gives its single worst error."""
+    (`by_rim`) at the spec's rim ratio (None outside them), the OWN_ERRORS as measured (their worst
+    over every palm), and `source` saying which. A table without points (an old one) gives its
+    single worst error."""
     points = level_table.get("by_rim")
     if not points:
         return dict(level_table)
@@ -64,5 +81,5 @@ def design_error(level_table: dict, spec: GripperSpec) -> dict:
         where = (f"rim/wall thickness {ratio:.3g}: the worst of the measured palms with rims no stiffer "
                  f"(measured at {span})" if e is not None else
                  f"rim/wall thickness {ratio:.3g} is outside the measured {span}: no error measured")
-    return {"rel_error": e, "finger_rel_error": level_table.get("finger_rel_error"),
+    return {"rel_error": e, **{k: level_table.get(k) for k, _, _ in OWN_ERRORS},
             "source": f"{level_table['source']}; {where}"}

@@ -48,5 +48,12 @@ def analysis_summary(result: dict) -> str:
     lines.append(f"model: {m['level']} level, {m['resolution']} elements, estimated relative error "
                  f"{e(m['estimated_rel_error'])} (discretisation {e(m['discretisation_rel_error'])} + model form "
                  f"{e(m['model_form_rel_error'])}: {m['model_form_source']}); {met} the tolerance {m['tolerance']:g}; "
-                 f"finger opening: its own estimate {e(m.get('finger_opening_rel_error'))}; {m['wall_time_s']:.3g} s")
+                 f"{own_estimates(m)}; {m['wall_time_s']:.3g} s")
     return "\n".join(lines)
+
+
+def own_estimates(model: dict) -> str:
+    """The metrics with their own estimated relative error (`model_form.OWN_ERRORS`), in words."""
+    e = lambda x: "unknown" if x is None else f"{x:.2g}"  # noqa: E731
+    return (f"their own estimates: finger opening {e(model.get('finger_opening_rel_error'))}, open stroke "
+            f"{e(model.get('open_stroke_rel_error'))}, energy barrier {e(model.get('energy_barrier_rel_error'))}")

@@ -12,7 +12,7 @@ from pathlib import Path
 import yaml
 
 from gsgcad import __version__
-from gsgcad.report.analysis_text import ROWS, onset_lines, value_text
+from gsgcad.report.analysis_text import ROWS, onset_lines, own_estimates, value_text
 from gsgcad.spec import GripperSpec, spec_to_dict
 
 
@@ -25,7 +25,7 @@ def report_markdown(spec: GripperSpec, analysis: dict, manifest: dict, images: d
             f"Model: **{m['level']}** level, {m['resolution']} elements; estimated relative error **{err}** "
             f"(discretisation {value_text(m['discretisation_rel_error'])}, model form {value_text(m['model_form_rel_error'])}: "
             f"{m['model_form_source']}); tolerance {m['tolerance']:g} "
-            f"{'met' if m['tolerance_met'] else '**not met**'}; {m['wall_time_s']:.3g} s.", "",
+            f"{'met' if m['tolerance_met'] else '**not met**'}; {own_estimates(m)}; {m['wall_time_s']:.3g} s.", "",
             "| metric | value |", "|---|---|"]
     out += [f"| {label} | {value_text(analysis.get(key), unit)} |" for key, label, unit in ROWS if key in analysis]
     out += [""] + [f"{line[0].upper()}{line[1:]}." for line in onset_lines(analysis)]

@@ -2,7 +2,8 @@
 
 import pytest
 
-from gsgcad.analysis.bench import BENCH_RESOLUTIONS, _errors, _relative_error, bench_table, level_form_errors
+from gsgcad.analysis.bench import (BENCH_RESOLUTIONS, _barrier_error, _errors, _relative_error, bench_table,
+                                   level_form_errors)
 
 
 def test_errors_are_relative_to_the_reference_opening_force():
@@ -35,6 +36,25 @@ def test_pressure_error_enters_the_model_form_error_and_the_finger_error_its_own
     rows[1]["finger_rel_error"] = 0.4
     out = level_form_errors(rows)["shell"]
     assert out["rel_error"] == pytest.approx(0.35) and out["finger_rel_error"] == pytest.approx(0.4)
+
+
+def test_the_stroke_and_the_energy_barrier_carry_their_own_errors_the_barrier_s_of_the_work_scale():
+    ref = {"bistable": True, "opening_force_N": 0.3, "open_stroke_mm": 15.0, "energy_barrier_mJ": 0.09}
+    mine = {"bistable": True, "opening_force_N": 0.31, "open_stroke_mm": 14.7, "energy_barrier_mJ": 0.0855}
+    assert _relative_error(mine, ref, "open_stroke_mm") == pytest.approx(0.02)
+    # 5 % of the barrier, 0.1 % of F_open x stroke (4.5 mJ): near the border the barrier goes to 0
+    assert _barrier_error(mine, ref) == pytest.approx(0.0045 / 4.5)
+    assert _barrier_error(mine | {"bistable": False}, ref) is None and _barrier_error(mine, ref | {"bistable": False}) is None
+    fine = BENCH_RESOLUTIONS["shell"][-1]
+    rows = [_row("a", "shell", fine, 0.01, 0.01) | {"stroke_rel_error": 0.02, "barrier_rel_error": 0.001},
+            _row("b", "shell", fine, 0.01, 0.01) | {"stroke_rel_error": 0.01, "barrier_rel_error": None},
+            _row("c", "shell", BENCH_RESOLUTIONS["shell"][0], 0.01, 0.01) | {"stroke_rel_error": 0.5}]
+    out = level_form_errors(rows)["shell"]
+    # neither enters the forces' and pressures' model-form error; each is its own worst at the finest
+    assert out["rel_error"] == pytest.approx(0.01)
+    assert out["stroke_rel_error"] == pytest.approx(0.02) and out["barrier_rel_error"] == pytest.approx(0.001)
+    table = bench_table({"rows": rows, "reference": {}, "level_errors": {"shell": out}})
+    assert "open stroke 0.0200; energy barrier 0.0010" in table
 
 
 def test_model_form_error_is_the_worst_at_the_finest_resolution_and_names_failures():

@@ -17,15 +17,18 @@ def calls(monkeypatch, templates):
     def fake_run_level(spec, level, n, pressure=True):
         made.append((level, n, pressure))
         f = TRUE[level] + SLOPE[level] / n**2
-        metrics = {"opening_force_N": f, "trigger_force_N": 0.5 * f}
+        # the barrier converges as the force does; the stroke is already converged
+        metrics = {"opening_force_N": f, "trigger_force_N": 0.5 * f, "open_stroke_mm": 10.0, "energy_barrier_mJ": 0.1 * f}
         if pressure:
             metrics |= {"opening_pressure_kPa": 2 * f, "closing_pressure_kPa": -f}
         return LevelRun(level, n, metrics, {}, {} if pressure else None, 0.001)
 
     def errors(arch, shell):
         monkeypatch.setattr(palm, "level_errors", lambda spec=None: {
-            "arch": {"rel_error": arch, "finger_rel_error": 0.3, "source": "test"},
-            "shell": {"rel_error": shell, "finger_rel_error": 0.1, "source": "test"}})
+            "arch": {"rel_error": arch, "finger_rel_error": 0.3, "stroke_rel_error": 0.02, "barrier_rel_error": 0.001,
+                     "source": "test"},
+            "shell": {"rel_error": shell, "finger_rel_error": 0.1, "stroke_rel_error": 0.01, "barrier_rel_error": 0.0005,
+                      "source": "test"}})
 
     monkeypatch.setattr(palm, "run_level", fake_run_level)
     return made, errors, templates["gsg_paper"]
@@ -41,6 +44,12 @@ def test_cheapest_level_and_resolution_that_meet_the_tolerance(calls):
     assert model["discretisation_rel_error"] == pytest.approx(disc)
     assert model["estimated_rel_error"] == pytest.approx(disc + 0.02) and model["tolerance_met"]
     assert model["finger_opening_rel_error"] == pytest.approx(0.3)  # its own, outside the tolerance
+    assert model["open_stroke_rel_error"] == pytest.approx(0.02)  # converged: its model form alone
+    # the barrier's errors are relative to F_open x stroke (10 F here), its estimate to itself (0.1 F):
+    # the Richardson change of the barrier, 0.1 x the force's, and the model form, each x 100
+    f = TRUE["arch"] + SLOPE["arch"] / 64**2
+    change = 0.1 * (SLOPE["arch"] / 32**2 - SLOPE["arch"] / 64**2) / 3
+    assert model["energy_barrier_rel_error"] == pytest.approx((change / (10 * f) + 0.001) * (10 * f) / (0.1 * f))
     assert [c[0] for c in made] == ["arch"] * 4  # the shell was never run
 
 

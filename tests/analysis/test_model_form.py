@@ -27,7 +27,7 @@ def _with_rim(spec, rim):
     return spec_from_dict(d, "rim")
 
 
-TABLE = {"rel_error": 0.06, "finger_rel_error": 0.07, "source": "bench",
+TABLE = {"rel_error": 0.06, "finger_rel_error": 0.07, "stroke_rel_error": 0.02, "barrier_rel_error": 0.001, "source": "bench",
          "by_rim": [{"case": c, "rim_ratio": x, "rel_error": e} for c, (x, e) in zip("abcdef", POINTS)]}
 
 
@@ -36,6 +36,8 @@ def test_a_design_gets_the_error_at_its_own_rim_and_none_outside_the_measured_ri
     assert rim_ratio(paper) == pytest.approx(0.6)
     got = design_error(TABLE, paper)
     assert got["rel_error"] == pytest.approx(rim_envelope(POINTS, 0.6)) and got["finger_rel_error"] == 0.07
+    # the errors that follow the dome, not the rim, are the worst measured on any palm
+    assert (got["stroke_rel_error"], got["barrier_rel_error"]) == (0.02, 0.001)
     assert "rim/wall thickness 0.6" in got["source"] and "measured at 0.4-2.1" in got["source"]
     stiff = design_error(TABLE, _with_rim(paper, 2.5))
     assert stiff["rel_error"] is None and "outside the measured 0.4-2.1: no error measured" in stiff["source"]

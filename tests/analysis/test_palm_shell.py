@@ -7,7 +7,7 @@ import pytest
 
 from gsgcad.analysis.bench import REFERENCE_INDENTER_MM, STORE, hard_cases
 from gsgcad.analysis.metrics import pressure_metrics
-from gsgcad.analysis.palm import run_level
+from gsgcad.analysis.palm import analyze_palm, run_level
 from gsgcad.analysis.palm_shell import dome_case, shell_case
 from gsgcad.analysis.reference import dome_opening_pressure
 from gsgcad.analysis.reference_store import load_reference, reference_key
@@ -107,3 +107,16 @@ def test_the_finger_opening_is_the_rim_blocks_turn_as_the_references_bottom_face
         assert block == pytest.approx(ref["finger_opening_deg"], rel=0.03)
         if name == "thin_dome":
             assert dome_edge > 1.06 * ref["finger_opening_deg"]
+
+
+def test_the_ladders_own_estimates_cover_the_stroke_and_barrier_errors_against_the_reference(templates):
+    # the estimates are the discretisation change plus the worst the bench measured at 64 elements;
+    # the answer's resolution is another (16 on the templates), so they need not cover it: they do
+    for name in ("gsg_paper", "berry_small", "large_50"):
+        spec = templates[name]
+        ref = load_reference(STORE, name, reference_key(spec, REFERENCE_INDENTER_MM, 8))
+        run, model = analyze_palm(spec, pressure=False)
+        assert run.level == "shell"
+        for metric, estimate in (("open_stroke_mm", "open_stroke_rel_error"), ("energy_barrier_mJ", "energy_barrier_rel_error")):
+            error = abs(run.metrics[metric] / ref[metric] - 1)
+            assert 0 < error <= model[estimate], (name, metric, error, model[estimate])

@@ -47,7 +47,8 @@ def test_bench_reuses_the_finest_stored_reference_and_runs_felupe_for_a_missing_
     fine, coarse = bench_module.REFERENCE_RESOLUTIONS[0], bench_module.REFERENCE_RESOLUTIONS[-1]
     stored = {k: 0.1 for k in ("opening_force_N", "opening_pressure_kPa", "finger_opening_deg")} | {
         "F_min_N": -0.02, "trigger_force_N": 0.02, "bistable": True, "bistability_margin": 0.2,
-        "closing_pressure_kPa": -0.01, "model": {"wall_time_s": 100.0, "resolution": fine}}
+        "closing_pressure_kPa": -0.01, "open_stroke_mm": 15.0, "energy_barrier_mJ": 0.09,
+        "model": {"wall_time_s": 100.0, "resolution": fine}}
     r = bench_module.REFERENCE_INDENTER_MM
     save_reference(tmp_path, spec.name, reference_key(spec, r, coarse), stored | {"opening_force_N": 0.2})
     save_reference(tmp_path, spec.name, reference_key(spec, r, fine), stored)

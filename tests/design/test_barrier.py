@@ -31,7 +31,8 @@ def _lobe(spec):
 def test_warm_start_barrier_is_the_analysis_barrier(templates, name, wall):
     """The lobe's states are equilibria of the arch (residual at round-off), its unstable state lies
     on the symmetry-breaking branch the followed path takes, and the quadrature gives the analysis's
-    trapezoid barrier to within that trapezoid's own error (0.1 %) at the same resolution."""
+    barrier (cubic splines on the path's samples, one per branch) within 0.1 % at the same resolution
+    (0.01-0.07 %; the trapezoid it replaced, 0.03-0.05 %)."""
     spec = templates[name] if wall is None else apply(templates[name], {"palm.wall_thickness": wall})
     lay, point = _lobe(spec)
     problem = FrameModel(parse_case(arch_case(spec, 32, "point"))).problem()
