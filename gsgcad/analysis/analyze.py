@@ -10,6 +10,7 @@ from gsgcad.analysis.asymmetry import asymmetric_onset
 from gsgcad.analysis.grasp import GraspResult, grasp_scene
 from gsgcad.analysis.palm import LevelRun, analyze_palm
 from gsgcad.analysis.palm_drive import finger_drive
+from gsgcad.analysis.uncertainty import metric_errors
 from gsgcad.spec import GripperSpec
 
 METRIC_KEYS = ("opening_force_N", "trigger_force_N", "bistable", "bistability_margin", "energy_barrier_mJ",
@@ -30,7 +31,7 @@ def analyze(spec: GripperSpec, level: str | None = None, tolerance: float | None
     run, model = analyze_palm(spec, level=level, tolerance=tolerance)
     out = {"name": spec.name}
     out.update({k: run.metrics.get(k) for k in METRIC_KEYS})
-    out["model"] = model
+    out["model"] = model | {"error_by_metric": metric_errors(out | {"model": model})}  # each metric's ± in its unit
     # the cos(n theta) check is the shell's (the arch has no hoop direction): None at the arch level
     out["asymmetric_onset"] = (asymmetric_onset(spec, run.resolution, "opening_pressure_kPa" in run.metrics, run.traced)
                                if run.level == "shell" else None)

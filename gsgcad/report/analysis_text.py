@@ -38,9 +38,11 @@ def onset_lines(result: dict) -> list[str]:
 
 def analysis_summary(result: dict) -> str:
     lines = [f"{result['name']}"]
+    errors = result["model"].get("error_by_metric", {})
     for key, label, unit in ROWS:
         if key in result:
-            lines.append(f"  {label:<20}{value_text(result[key]):>10} {unit}")
+            pm = f" ± {errors[key]:.2g}" if errors.get(key) is not None else ""
+            lines.append(f"  {label:<20}{value_text(result[key]):>10} {unit:<4}{pm}".rstrip())
     lines += [f"  {line}" for line in onset_lines(result)]
     m = result["model"]
     met = "meets" if m["tolerance_met"] else "DOES NOT meet"

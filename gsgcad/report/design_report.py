@@ -26,8 +26,11 @@ def report_markdown(spec: GripperSpec, analysis: dict, manifest: dict, images: d
             f"(discretisation {value_text(m['discretisation_rel_error'])}, model form {value_text(m['model_form_rel_error'])}: "
             f"{m['model_form_source']}); tolerance {m['tolerance']:g} "
             f"{'met' if m['tolerance_met'] else '**not met**'}; {own_estimates(m)}; {m['wall_time_s']:.3g} s.", "",
-            "| metric | value |", "|---|---|"]
-    out += [f"| {label} | {value_text(analysis.get(key), unit)} |" for key, label, unit in ROWS if key in analysis]
+            "| metric | value | est. error |", "|---|---|---|"]
+    errors = m.get("error_by_metric", {})
+    out += [f"| {label} | {value_text(analysis.get(key), unit)} | "
+            f"{'—' if errors.get(key) is None else f'± {errors[key]:.2g} {unit}'.strip()} |"
+            for key, label, unit in ROWS if key in analysis]
     out += [""] + [f"{line[0].upper()}{line[1:]}." for line in onset_lines(analysis)]
     out += ["", f"![palm-centre path]({images['path']})", ""]
     if analysis["objects"]:

@@ -1,0 +1,39 @@
+"""Each metric's estimated error in its own units, from the answer's `model`: what a number of
+`gsgcad analyze` is good to, as the ± beside it.
+
+The model's one estimate, for the forces and pressures, is relative to the opening force and the
+opening pressure: the trough's and the closing pressure's too, as the bench measures them (near
+the monostable border both go to zero). The finger opening, the open stroke and the energy barrier
+carry their own estimates, relative to themselves (`model_form.OWN_ERRORS`). The bistability
+margin m = F_trigger / F_open moves by the trough's error and by m times the opening force's, each
+the estimate times F_open: its error is the estimate times (1 + m). None where the model claims no
+estimate or the metric is not defined (a monostable palm's trigger force, stroke, finger opening).
+"""
+
+from __future__ import annotations
+
+from gsgcad.analysis.model_form import OWN_ERRORS
+
+# metric -> the metric the estimate's error of it is relative to
+_ON_ESTIMATE = {"opening_force_N": "opening_force_N", "trigger_force_N": "opening_force_N",
+                "opening_pressure_kPa": "opening_pressure_kPa", "closing_pressure_kPa": "opening_pressure_kPa"}
+
+
+def metric_errors(result: dict) -> dict[str, float | None]:
+    """{metric: its estimated error in the metric's own unit, or None}, for each metric `result`
+    (an `analyze` answer: the metrics at top level and `model`) gives."""
+    model = result["model"]
+    est = model.get("estimated_rel_error")
+
+    def scaled(rel, value):
+        return None if rel is None or value is None else rel * abs(value)
+
+    out = {k: scaled(est, result[scale]) if result[k] is not None else None
+           for k, scale in _ON_ESTIMATE.items() if k in result}
+    bistable = bool(result.get("bistable"))
+    if "bistability_margin" in result:
+        out["bistability_margin"] = None if est is None or not bistable else est * (1 + result["bistability_margin"])
+    for _, metric, name in OWN_ERRORS:
+        if metric in result:
+            out[metric] = scaled(model.get(name), result[metric]) if bistable else None
+    return out
