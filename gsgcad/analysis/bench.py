@@ -137,7 +137,7 @@ def bench(base: GripperSpec, repeat: int = 3, progress=print, held_out: dict[str
                                                "closing_pressure_kPa", "finger_opening_deg",
                                                "open_stroke_mm", "energy_barrier_mJ")} | {
             "status": "ok", "held_out": name in held_out, "reused": reused, "model": ref["model"],
-            "rim_ratio": round(rim_ratio(spec), 9)}
+            "rim_ratio": rim_ratio(spec)}
         for level, resolutions in BENCH_RESOLUTIONS.items():
             for n in resolutions:
                 progress(f"{name}: {level} {n}")

@@ -35,8 +35,10 @@ def work_scale(metrics: dict) -> float | None:
 
 
 def rim_ratio(spec: GripperSpec) -> float:
-    """The rim wall's thickness over the dome's (dimensionless): how stiffly the rim holds the dome."""
-    return spec.palm.rim_thickness / spec.palm.wall_thickness
+    """The rim wall's thickness over the dome's (dimensionless): how stiffly the rim holds the dome.
+    Rounded to 9 digits, as stored: a design on a measured ratio reads as that ratio (0.6 / 1.5,
+    the thick dome's, is 0.39999999999999997 unrounded, which fell outside the measured 0.4-2.1)."""
+    return round(spec.palm.rim_thickness / spec.palm.wall_thickness, 9)
 
 
 def rim_envelope(points: list[tuple[float, float]], ratio: float) -> float | None:

@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+from gsgcad.analysis.uncertainty import margin_within_error
+
+MAY_BE_MONOSTABLE = "(by a margin within its error: it may be monostable)"
+
 ROWS = (("opening_force_N", "opening force", "N"), ("trigger_force_N", "trigger force", "N"),
         ("bistable", "bistable", ""), ("bistability_margin", "bistability margin", ""),
         ("energy_barrier_mJ", "energy barrier", "mJ"), ("open_stroke_mm", "open stroke", "mm"),
@@ -42,6 +46,8 @@ def analysis_summary(result: dict) -> str:
     for key, label, unit in ROWS:
         if key in result:
             pm = f" ± {errors[key]:.2g}" if errors.get(key) is not None else ""
+            if key == "bistable" and margin_within_error(result):
+                pm = f" {MAY_BE_MONOSTABLE}"
             lines.append(f"  {label:<20}{value_text(result[key]):>10} {unit:<4}{pm}".rstrip())
     lines += [f"  {line}" for line in onset_lines(result)]
     m = result["model"]

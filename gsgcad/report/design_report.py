@@ -12,7 +12,8 @@ from pathlib import Path
 import yaml
 
 from gsgcad import __version__
-from gsgcad.report.analysis_text import ROWS, onset_lines, own_estimates, value_text
+from gsgcad.analysis.uncertainty import margin_within_error
+from gsgcad.report.analysis_text import MAY_BE_MONOSTABLE, ROWS, onset_lines, own_estimates, value_text
 from gsgcad.spec import GripperSpec, spec_to_dict
 
 
@@ -27,9 +28,9 @@ def report_markdown(spec: GripperSpec, analysis: dict, manifest: dict, images: d
             f"{m['model_form_source']}); tolerance {m['tolerance']:g} "
             f"{'met' if m['tolerance_met'] else '**not met**'}; {own_estimates(m)}; {m['wall_time_s']:.3g} s.", "",
             "| metric | value | est. error |", "|---|---|---|"]
-    errors = m.get("error_by_metric", {})
-    out += [f"| {label} | {value_text(analysis.get(key), unit)} | "
-            f"{'—' if errors.get(key) is None else f'± {errors[key]:.2g} {unit}'.strip()} |"
+    errors = m.get("error_by_metric", {}) | ({"bistable": MAY_BE_MONOSTABLE} if margin_within_error(analysis) else {})
+    bar = lambda e, unit: "—" if e is None else e if isinstance(e, str) else f"± {e:.2g} {unit}".strip()  # noqa: E731
+    out += [f"| {label} | {value_text(analysis.get(key), unit)} | {bar(errors.get(key), unit)} |"
             for key, label, unit in ROWS if key in analysis]
     out += [""] + [f"{line[0].upper()}{line[1:]}." for line in onset_lines(analysis)]
     out += ["", f"![palm-centre path]({images['path']})", ""]

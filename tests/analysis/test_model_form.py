@@ -4,6 +4,7 @@
 import pytest
 
 from gsgcad.analysis import palm
+from gsgcad.analysis.bench import hard_cases
 from gsgcad.analysis.model_form import design_error, rim_envelope, rim_ratio
 from gsgcad.spec import spec_from_dict, spec_to_dict
 
@@ -34,6 +35,9 @@ TABLE = {"rel_error": 0.06, "finger_rel_error": 0.07, "stroke_rel_error": 0.02, 
 def test_a_design_gets_the_error_at_its_own_rim_and_none_outside_the_measured_rims(templates):
     paper = templates["gsg_paper"]  # rim 0.6 on a 1.0 mm dome
     assert rim_ratio(paper) == pytest.approx(0.6)
+    # a design on the thinnest measured rim ratio gets its error, not "outside" by rounding
+    thick = hard_cases(paper)["thick_deep"]  # its 0.6 mm rim on a 1.5 mm dome
+    assert rim_ratio(thick) == 0.4 and design_error(TABLE, thick)["rel_error"] == pytest.approx(rim_envelope(POINTS, 0.4))
     got = design_error(TABLE, paper)
     assert got["rel_error"] == pytest.approx(rim_envelope(POINTS, 0.6)) and got["finger_rel_error"] == 0.07
     # the errors that follow the dome, not the rim, are the worst measured on any palm

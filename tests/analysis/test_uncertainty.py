@@ -4,9 +4,10 @@ reference level's values."""
 import pytest
 
 from gsgcad.analysis.analyze import analyze
-from gsgcad.analysis.bench import REFERENCE_INDENTER_MM, STORE
+from gsgcad.analysis.bench import REFERENCE_INDENTER_MM, STORE, hard_cases
 from gsgcad.analysis.reference_store import load_reference, reference_key
-from gsgcad.analysis.uncertainty import metric_errors
+from gsgcad.analysis.uncertainty import margin_within_error, metric_errors
+from gsgcad.report.analysis_text import analysis_summary
 
 MODEL = {"estimated_rel_error": 0.04, "finger_opening_rel_error": 0.03, "open_stroke_rel_error": 0.02,
          "energy_barrier_rel_error": 0.12}
@@ -40,13 +41,40 @@ def test_undefined_metrics_and_unclaimed_estimates_have_no_error():
     assert "opening_pressure_kPa" not in metric_errors({k: v for k, v in BISTABLE.items() if "pressure" not in k})
 
 
-@pytest.mark.parametrize("name", ["gsg_paper", "berry_small", "large_50"])
-def test_the_templates_error_bars_hold_the_reference_s_values(templates, name):
-    # felupe at 8 quad9 elements through the wall, stored; its own error is 0.7-1.7 %
-    spec = templates[name]
+BENCH = ["gsg_paper", "near_border", "thin_dome", "thick_deep", "stiff_rim", "very_stiff_rim", "berry_small", "large_50"]
+
+
+@pytest.mark.parametrize("name", BENCH)
+def test_every_bench_palm_s_error_bars_hold_the_reference_s_values(templates, name):
+    # felupe at 8 quad9 elements through the wall, stored; its own error is 0.5-4 %. A metric only
+    # the answer defines (the thick dome: the shell finds it bistable, the reference monostable by
+    # 0.7 %) must come with the warning that its margin is within its error
+    spec = (hard_cases(templates["gsg_paper"]) | templates)[name]
     ref = load_reference(STORE, name, reference_key(spec, REFERENCE_INDENTER_MM, 8))
+    assert ref is not None, f"no stored reference at 8 for {name}"
     result, _, _ = analyze(spec)
     errors = result["model"]["error_by_metric"]
+    if name in ("gsg_paper", "berry_small", "large_50"):
+        assert all(bar is not None for bar in errors.values())  # the templates: every metric has its bar
     for key, bar in errors.items():
-        assert bar is not None, key
+        if result[key] is None or bar is None:
+            continue
+        if ref[key] is None:
+            assert margin_within_error(result), key
+            continue
         assert abs(result[key] - ref[key]) <= bar, (key, result[key], ref[key], bar)
+
+
+def test_a_margin_within_its_error_is_said_to_leave_the_palm_possibly_monostable():
+    near = BISTABLE | {"bistability_margin": 0.03, "trigger_force_N": 0.009}
+    near["model"] = MODEL | {"error_by_metric": metric_errors(near)}  # margin 0.03 ± 0.0412
+    far = BISTABLE | {"model": MODEL | {"error_by_metric": metric_errors(BISTABLE)}}  # 0.3 ± 0.052
+    assert margin_within_error(near) and not margin_within_error(far)
+    assert not margin_within_error(far | {"bistable": False})
+    line = next(x for x in analysis_summary(near | {"name": "n", "model": near["model"] | TEXT}).splitlines()
+                if x.strip().startswith("bistable "))
+    assert line.split()[1:3] == ["yes", "(by"] and "it may be monostable" in line
+
+
+TEXT = {"level": "shell", "resolution": 16, "tolerance": 0.05, "tolerance_met": True, "discretisation_rel_error": 0.01,
+        "model_form_rel_error": 0.03, "model_form_source": "test", "wall_time_s": 0.1}
