@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 
 from gsgcad.analysis.asymmetry import asymmetric_onset
+from gsgcad.analysis.metrics import bistability_note
 from gsgcad.analysis.grasp import GraspResult, grasp_scene
 from gsgcad.analysis.palm import LevelRun, analyze_palm
 from gsgcad.analysis.palm_drive import finger_drive
@@ -31,6 +32,7 @@ def analyze(spec: GripperSpec, level: str | None = None, tolerance: float | None
     run, model = analyze_palm(spec, level=level, tolerance=tolerance)
     out = {"name": spec.name}
     out.update({k: run.metrics.get(k) for k in METRIC_KEYS})
+    out["bistability_note"] = bistability_note(run.point)  # why not bistable, and how far from it
     out["model"] = model | {"error_by_metric": metric_errors(out | {"model": model})}  # each metric's ± in its unit
     # the cos(n theta) check is the shell's (the arch has no hoop direction): None at the arch level
     out["asymmetric_onset"] = (asymmetric_onset(spec, run.resolution, "opening_pressure_kPa" in run.metrics, run.traced)

@@ -157,6 +157,23 @@ def palm_centre_metrics(answer: dict) -> dict:
     return out
 
 
+def bistability_note(answer: dict) -> str | None:
+    """Why a palm-centre path (point load, load factors in N) shows no bistable palm, in words a
+    designer can act on (how far from bistable it is); None when it is bistable."""
+    d, F, r = read_path(answer)
+    if r.peak is None:
+        return (f"no snap-through: the palm-centre force rises to {F[-1]:.3g} N over the {d[-1]:.3g} mm traced "
+                f"without a maximum (the dome dimples, it does not snap)")
+    if r.trough is None or r.trough >= 0:
+        low = r.trough if r.trough is not None else r.peak
+        return (f"snaps but does not stay open: past the opening force the palm-centre force falls only to "
+                f"{low:.3g} N ({low / r.peak:.0%} of it); a bistable palm's falls below zero")
+    if r.open_at is None:
+        return (f"the palm-centre force falls below zero past its peak (to {r.trough:.3g} N) but does not come "
+                f"back to zero over the {d[-1]:.3g} mm traced: no open state found")
+    return None
+
+
 def pressure_metrics(answer: dict) -> dict:
     """Opening pressure (first maximum of the pressure path, kPa) and closing pressure (kPa): the
     vacuum that snaps the open state closed (DESIGN.md §2), the minimum of the negative lobe that

@@ -49,6 +49,7 @@ def analysis_summary(result: dict) -> str:
             if key == "bistable" and margin_within_error(result):
                 pm = f" {MAY_BE_MONOSTABLE}"
             lines.append(f"  {label:<20}{value_text(result[key]):>10} {unit:<4}{pm}".rstrip())
+    lines += [f"  {result['bistability_note']}"] if result.get("bistability_note") else []
     lines += [f"  {line}" for line in onset_lines(result)]
     m = result["model"]
     met = "meets" if m["tolerance_met"] else "DOES NOT meet"

@@ -32,7 +32,8 @@ def report_markdown(spec: GripperSpec, analysis: dict, manifest: dict, images: d
     bar = lambda e, unit: "—" if e is None else e if isinstance(e, str) else f"± {e:.2g} {unit}".strip()  # noqa: E731
     out += [f"| {label} | {value_text(analysis.get(key), unit)} | {bar(errors.get(key), unit)} |"
             for key, label, unit in ROWS if key in analysis]
-    out += [""] + [f"{line[0].upper()}{line[1:]}." for line in onset_lines(analysis)]
+    notes = ([analysis["bistability_note"]] if analysis.get("bistability_note") else []) + onset_lines(analysis)
+    out += [""] + [f"{line[0].upper()}{line[1:]}." for line in notes]
     out += ["", f"![palm-centre path]({images['path']})", ""]
     if analysis["objects"]:
         out += ["## Grasp", "", "| object | mode | holding N | sideways N | safety factor | feasible | note |",

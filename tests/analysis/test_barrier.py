@@ -1,13 +1,15 @@
-"""The energy barrier, the area of the path's negative lobe, read from the continuation's samples."""
+"""The energy barrier, the area of the path's negative lobe, read from the continuation's samples; and
+what a path without one says."""
 
 import numpy as np
 import pytest
 
 from gsgcad.analysis.bench import hard_cases
-from gsgcad.analysis.metrics import _barrier, _trapezoid_barrier, palm_centre_metrics
+from gsgcad.analysis.metrics import _barrier, _trapezoid_barrier, bistability_note, palm_centre_metrics
+from gsgcad.analysis.palm import run_level
 from gsgcad.analysis.palm_shell import shell_case
 from gsgcad.mechanics.shell import shell_answer, trace_shell
-from gsgcad.spec import load_spec
+from gsgcad.spec import load_spec, spec_from_dict, spec_to_dict
 from tests.conftest import ROOT
 
 
@@ -32,3 +34,13 @@ def test_the_shell_s_barrier_does_not_depend_on_the_path_s_steps(case):
             c["solver"] = c["solver"] | {"max_step": max_step}
         barrier[max_step] = palm_centre_metrics(shell_answer(trace_shell(c)))["energy_barrier_mJ"]
     assert barrier[None] == pytest.approx(barrier[0.005], rel=1e-3)
+
+
+def test_a_palm_that_is_not_bistable_says_why_and_how_far_from_it():
+    paper = load_spec(ROOT / "templates" / "gsg_paper.yaml")
+    flat = spec_from_dict(spec_to_dict(paper) | {"palm": spec_to_dict(paper)["palm"] | {"dome_rise": 1.0}}, "flat")
+    note = lambda spec: bistability_note(run_level(spec, "shell", 16, pressure=False).point)  # noqa: E731
+    assert note(paper) is None
+    assert note(flat).startswith("no snap-through: the palm-centre force rises to")
+    stiff = note(hard_cases(paper)["stiff_rim"])  # the reference: F_min 0.181 N, 49 % of F_open
+    assert stiff.startswith("snaps but does not stay open") and "(48% of it)" in stiff
