@@ -8,7 +8,7 @@ import math
 
 from gsgcad.analysis.asymmetry import asymmetric_onset
 from gsgcad.analysis.metrics import bistability_note
-from gsgcad.analysis.grasp import GraspResult, grasp_scene
+from gsgcad.analysis.grasp import GraspResult, grasp_model, grasp_scene
 from gsgcad.analysis.palm import LevelRun, analyze_palm
 from gsgcad.analysis.palm_drive import finger_drive
 from gsgcad.analysis.uncertainty import metric_errors
@@ -44,5 +44,5 @@ def analyze(spec: GripperSpec, level: str | None = None, tolerance: float | None
         out["objects"] = [{"name": o.name, "grasp_mode": None, "holding_force_N": 0.0, "sideways_force_N": 0.0,
                            "safety_factor": 0.0, "feasible": False, "reason": why} for o in spec.scene.objects]
     else:
-        out["objects"] = [g.summary() for g in grasps]
+        out["objects"] = [g.summary() | {"model": grasp_model(run.level, run.resolution)} for g in grasps]
     return out, run, grasps or []

@@ -40,6 +40,17 @@ from gsgcad.analysis.shapes import solid
 from gsgcad.spec import GripperSpec, SceneObject
 
 G = 9.81  # m/s², weight = mass_g / 1000 · G newtons
+# What the holding and sideways forces are good to: no reference level measures this model, so no
+# error is claimed (the palm's own errors are in the palm's `model`; the paper template against the
+# paper's measurements: README)
+NO_ESTIMATE = ("no error estimated: no reference level measures the grasp model (rigid fingers on the palm's "
+               "drive, contact forces in friction cones)")
+
+
+def grasp_model(palm_level: str, palm_resolution: int) -> dict:
+    """The `model` record of a grasp answer: what made it and that its error is not estimated."""
+    return {"level": "grasp", "solver": "SOCP (cvxpy, Clarabel)", "palm_level": palm_level,
+            "palm_resolution": palm_resolution, "estimated_rel_error": None, "error_note": NO_ESTIMATE}
 
 
 @dataclass(frozen=True)
@@ -153,7 +164,7 @@ def grasp_scene(spec: GripperSpec, drive: FingerDrive, vacuum_kPa: float | None 
 def grasp_table(results: list[GraspResult]) -> str:
     """A human-readable table of grasp results, one row per object."""
     head = f"{'object':<16} {'mode':<8} {'holding N':>9} {'sideways N':>10} {'weight N':>8} {'safety':>7}  ok  note"
-    rows = [head, "-" * len(head)]
+    rows = [f"grasp: {NO_ESTIMATE}", head, "-" * len(head)]
     for r in results:
         rows.append(f"{r.name:<16} {r.grasp_mode or '-':<8} {r.holding_force_N:>9.2f} {r.sideways_force_N:>10.2f} "
                     f"{r.weight_N:>8.3f} {r.safety_factor:>7.2f}  {'yes' if r.feasible else 'no ':<3} {r.reason or ''}")

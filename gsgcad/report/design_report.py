@@ -12,6 +12,7 @@ from pathlib import Path
 import yaml
 
 from gsgcad import __version__
+from gsgcad.analysis.grasp import NO_ESTIMATE
 from gsgcad.analysis.uncertainty import margin_within_error
 from gsgcad.report.analysis_text import MAY_BE_MONOSTABLE, ROWS, onset_lines, own_estimates, value_text
 from gsgcad.spec import GripperSpec, spec_to_dict
@@ -41,7 +42,7 @@ def report_markdown(spec: GripperSpec, analysis: dict, manifest: dict, images: d
         out += [f"| {o['name']} | {o['grasp_mode'] or '—'} | {o['holding_force_N']:.3g} | {o['sideways_force_N']:.3g} | "
                 f"{o['safety_factor']:.3g} | {'yes' if o['feasible'] else 'no'} | {o.get('reason') or ''} |"
                 for o in analysis["objects"]]
-        out.append("")
+        out += ["", f"Holding and sideways forces: {NO_ESTIMATE}.", ""]
     out += ["## Parts", "", "| part | material | volume mm³ | mass g | file |", "|---|---|---|---|---|"]
     out += [f"| {p['name']} | {p['material']} | {p['volume_mm3']:.1f} | {p['mass_g']:.2f} | `{p['file']}` |"
             for p in manifest["parts"]]
