@@ -7,8 +7,8 @@ from __future__ import annotations
 import math
 
 from gsgcad.analysis.asymmetry import asymmetric_onset
-from gsgcad.analysis.metrics import bistability_note
 from gsgcad.analysis.grasp import GraspResult, grasp_model, grasp_scene
+from gsgcad.analysis.metrics import bistability_note
 from gsgcad.analysis.palm import LevelRun, analyze_palm
 from gsgcad.analysis.palm_drive import finger_drive
 from gsgcad.analysis.uncertainty import metric_errors

@@ -9,9 +9,9 @@ pressure_rel_error = |p_open − p_open,ref| / p_open,ref; closing_rel_error = |
 p_close,ref| / p_open,ref (like the trough's); finger_rel_error the same of the rim's
 rotation at the open state (the fingers' swing), stroke_rel_error of the open stroke;
 barrier_rel_error = |E − E_ref| / (F_open,ref × stroke_ref), the energy barrier's error relative
-to the path's work scale (near the border the barrier itself goes to zero). Times: median wall time of `repeat` runs of
-both paths (palm centre and pressure: all metrics) and of the palm-centre path alone (the forces) in
-this process.
+to the path's work scale (near the border the barrier itself goes to zero). Times: median wall
+time of `repeat` runs of both paths (palm centre and pressure: all metrics) and of the
+palm-centre path alone (the forces) in this process.
 The worst error of each level at its finest resolution, over the hard geometries and the held-out
 ones (geometries no constant of a level was fitted on: the other templates), is that level's
 model-form error, which `analyze_palm` adds to its Richardson estimate (`level_errors.json`); each
@@ -248,8 +248,8 @@ def bench_table(result: dict) -> str:
                      f"finger opening {_deg(ref.get('finger_opening_deg'))}, "
                      f"{ref['model']['wall_time_s']:.0f} s{' (stored)' if ref.get('reused') else ''}, "
                      f"est. error {ref['model']['estimated_rel_error']:.2g}")
+    known = lambda x, digits: "unknown" if x is None else fmt(x, digits)  # noqa: E731
     for level, e in result["level_errors"].items():
-        known = lambda x, digits: "unknown" if x is None else fmt(x, digits)  # noqa: E731
         own = "".join(f"; {metric.rsplit('_', 1)[0].replace('_', ' ')} {known(e.get(key), 4)}" for key, metric, _ in OWN_ERRORS)
         lines.append(f"model-form error, {level}: {known(e['rel_error'], 3)}{own}")
     return "\n".join(lines)

@@ -20,7 +20,7 @@ from gsgcad.spec import GripperSpec
 # tolerance is about: (its key in level_errors.json and the bench's rows, the metric, its key in
 # the answer's `model`). Each is the worst the bench measured over every palm (these follow the
 # dome, not the rim: the finger opening's and the stroke's worst are on templates, the barrier's
-# on the paper palm). The energy barrier's is relative to the work scale F_open x open stroke (as
+# on the thin dome). The energy barrier's is relative to the work scale F_open x open stroke (as
 # the trough's to F_open): near the monostable border the barrier itself goes to zero.
 OWN_ERRORS = (("finger_rel_error", "finger_opening_deg", "finger_opening_rel_error"),
               ("stroke_rel_error", "open_stroke_mm", "open_stroke_rel_error"),

@@ -41,7 +41,7 @@ def metric_errors(result: dict) -> dict[str, float | None]:
 
 def margin_within_error(result: dict) -> bool:
     """The answer calls the palm bistable by a margin no larger than the margin's estimated error:
-    the palm may be monostable (the thick deep dome: shell margin 0.022 ± 0.039, the reference
+    the palm may be monostable (the thick deep dome: shell margin 0.022 ± 0.037, the reference
     monostable)."""
     bar = result["model"].get("error_by_metric", {}).get("bistability_margin")
     return bool(result.get("bistable")) and bar is not None and result["bistability_margin"] <= bar
