@@ -252,4 +252,39 @@ def bench_table(result: dict) -> str:
     for level, e in result["level_errors"].items():
         own = "".join(f"; {metric.rsplit('_', 1)[0].replace('_', ' ')} {known(e.get(key), 4)}" for key, metric, _ in OWN_ERRORS)
         lines.append(f"model-form error, {level}: {known(e['rel_error'], 3)}{own}")
+    lines += goal_lines(result["rows"], result["reference"])
     return "\n".join(lines)
+
+
+# Issue 4's speed goal: the trigger force within 1 % of the reference in 20 ms (the palm-centre
+# path alone), every metric within 1 % in 100 ms (all paths)
+GOAL = {"trigger": (("trigger_rel_error",), "point_time_s", 0.020),
+        "all metrics": (("opening_rel_error", "trigger_rel_error", "pressure_rel_error", "closing_rel_error",
+                         "finger_rel_error", "stroke_rel_error", "barrier_rel_error"), "wall_time_s", 0.100)}
+# each error's reference metric: a row must have the error wherever the reference has the metric
+_MEASURES = {"opening_rel_error": "opening_force_N", "trigger_rel_error": "F_min_N",
+             "pressure_rel_error": "opening_pressure_kPa", "closing_rel_error": "closing_pressure_kPa",
+             "finger_rel_error": "finger_opening_deg", "stroke_rel_error": "open_stroke_mm",
+             "barrier_rel_error": "open_stroke_mm"}  # a barrier exists where an open state does
+
+
+def goal_lines(rows: list[dict], reference: dict, tol: float = 0.01) -> list[str]:
+    """Per goal, each case's fastest row (any level) whose errors are all within `tol`, and
+    whether it made the time. An error a row lacks fails it where the reference has the metric
+    (a level that misses the open state the reference finds), and is no error where the
+    reference has none either (a monostable palm's finger opening)."""
+    out = []
+    for goal, (keys, clock, limit) in GOAL.items():
+        parts = []
+        for case, ref in reference.items():
+            if ref.get("status") != "ok":
+                continue
+            wanted = [k for k in keys if ref.get(_MEASURES[k]) is not None]
+            fits = [r for r in rows if r["case"] == case and r["status"] == "ok"
+                    and all(r.get(k) is not None and r[k] <= tol for k in wanted)]
+            best = min(fits, key=lambda r: r[clock], default=None)
+            parts.append(f"{case} none" if best is None else
+                         f"{case} {best['level']} {best['resolution']} ({1000 * best[clock]:.0f} ms"
+                         f"{'' if best[clock] <= limit else ', too slow'})")
+        out.append(f"goal, {goal} within {tol:.0%} in {1000 * limit:.0f} ms: " + "; ".join(parts))
+    return out

@@ -62,6 +62,9 @@ def read_path(answer: dict, sign: float = -1.0) -> tuple[np.ndarray, np.ndarray,
         open_at=open_at)
 
 
+_GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(5)  # exact on each step: F d' is a quintic there
+
+
 def _barrier(d: np.ndarray, F: np.ndarray, d_open: float, branch: np.ndarray | None = None) -> float:
     """Area of the negative lobe of F(d) ending at the open state, N·mm = mJ.
 
@@ -104,14 +107,14 @@ def _piece_area(dd: np.ndarray, ff: np.ndarray, fall: int, rise: int) -> float:
         span = lambda x: max(float(np.ptp(x)), 1e-300)  # noqa: E731
         tau = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(dd) / span(dd), np.diff(ff) / span(ff)))])
         if np.all(np.diff(tau) > 0):
-            ds, fs = CubicSpline(tau, dd), CubicSpline(tau, ff)
-            t0 = _zero(fs, tau, ff, fall) if fall >= 0 else tau[0]
-            t1 = _zero(fs, tau, ff, rise) if rise <= last - 1 else tau[-1]
+            spline = CubicSpline(tau, np.column_stack([dd, ff]))  # (d, F) of the chord length
+            t0 = _zero(spline, tau, ff, fall) if fall >= 0 else tau[0]
+            t1 = _zero(spline, tau, ff, rise) if rise <= last - 1 else tau[-1]
             knots = np.concatenate([[t0], tau[(tau > t0) & (tau < t1)], [t1]])
-            x, w = np.polynomial.legendre.leggauss(5)  # exact on each step: F d' is a quintic there
             mid, half = (knots[1:] + knots[:-1]) / 2, (knots[1:] - knots[:-1]) / 2
-            t = mid[:, None] + half[:, None] * x
-            return float(np.sum(half * ((fs(t) * ds(t, 1)) @ w)))
+            t = (mid[:, None] + half[:, None] * _GAUSS_X).ravel()
+            integrand = (spline(t)[:, 1] * spline(t, 1)[:, 0]).reshape(mid.size, -1)
+            return float(np.sum(half * (integrand @ _GAUSS_W)))
     x, y = dd.astype(float), ff.astype(float)
     start, end = max(fall, 0), min(rise + 1, last)
     x, y = x[start:end + 1].copy(), y[start:end + 1].copy()
@@ -122,12 +125,14 @@ def _piece_area(dd: np.ndarray, ff: np.ndarray, fall: int, rise: int) -> float:
     return float(np.trapezoid(y, x))
 
 
-def _zero(fs: CubicSpline, tau: np.ndarray, ff: np.ndarray, k: int) -> float:
-    """The spline's zero between samples k and k + 1, where F changes sign (the linear one if the
-    spline has none there: it can only be within rounding of a sample that is itself ~0)."""
-    lo, hi = tau[k], tau[k + 1]
-    roots = [t for t in fs.solve(0.0, extrapolate=False) if lo <= t <= hi]
-    return float(roots[0]) if roots else float(lo + ff[k] / (ff[k] - ff[k + 1]) * (hi - lo))
+def _zero(spline: CubicSpline, tau: np.ndarray, ff: np.ndarray, k: int) -> float:
+    """The spline's zero of F between samples k and k + 1, where F changes sign (the linear one if
+    the cubic has none there: it can only be within rounding of a sample that is itself ~0)."""
+    h = tau[k + 1] - tau[k]
+    roots = np.roots(spline.c[:, k, 1])  # F's cubic on step k, in tau - tau[k]
+    real = roots[np.isreal(roots)].real
+    inside = real[(real >= 0) & (real <= h)]
+    return float(tau[k] + inside[0]) if inside.size else float(tau[k] + ff[k] / (ff[k] - ff[k + 1]) * h)
 
 
 def _trapezoid_barrier(d: np.ndarray, F: np.ndarray, i: int, i_open: int, d_open: float) -> float:

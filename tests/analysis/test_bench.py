@@ -2,7 +2,7 @@
 
 import pytest
 
-from gsgcad.analysis.bench import (BENCH_RESOLUTIONS, _barrier_error, _errors, _relative_error, bench_table,
+from gsgcad.analysis.bench import (BENCH_RESOLUTIONS, _barrier_error, _errors, _relative_error, bench_table, goal_lines,
                                    level_form_errors)
 
 
@@ -86,3 +86,24 @@ def test_each_geometry_s_worst_error_is_kept_with_its_rim_ratio():
     # c has no rim ratio: it counts in the worst, not among the points read by rim
     assert out["by_rim"] == [{"case": "a", "rim_ratio": 0.6, "rel_error": pytest.approx(0.02)},
                              {"case": "b", "rim_ratio": 2.0, "rel_error": pytest.approx(0.06)}]
+
+
+def test_the_goal_lines_name_each_case_s_fastest_row_within_1_percent_and_its_time():
+    ref = {"a": {"status": "ok", "opening_force_N": 0.3, "F_min_N": -0.05, "opening_pressure_kPa": 1.8,
+                 "closing_pressure_kPa": -0.1, "finger_opening_deg": 45.0, "open_stroke_mm": 15.0},
+           "m": {"status": "ok", "opening_force_N": 0.3, "F_min_N": 0.1, "opening_pressure_kPa": 2.8,
+                 "closing_pressure_kPa": None, "finger_opening_deg": None, "open_stroke_mm": None}}
+    errs = {"opening_rel_error": 0.005, "trigger_rel_error": 0.004, "pressure_rel_error": 0.009,
+            "closing_rel_error": 0.001, "finger_rel_error": 0.008, "stroke_rel_error": 0.002, "barrier_rel_error": 0.0001}
+    rows = [_row("a", "shell", 16) | errs | {"point_time_s": 0.015, "wall_time_s": 0.03},
+            _row("a", "shell", 8) | errs | {"trigger_rel_error": 0.02, "point_time_s": 0.008, "wall_time_s": 0.015},
+            # a monostable reference has no finger opening: none needed; its opening pressure is 2 % off
+            _row("m", "shell", 16) | errs | {"finger_rel_error": None, "stroke_rel_error": None, "barrier_rel_error": None,
+                                           "closing_rel_error": None, "pressure_rel_error": 0.02,
+                                           "point_time_s": 0.025, "wall_time_s": 0.04}]
+    trigger, every = goal_lines(rows, ref)
+    assert trigger.endswith("a shell 16 (15 ms); m shell 16 (25 ms, too slow)")
+    assert every.endswith("a shell 16 (30 ms); m none")
+    # a row missing an error the reference has (no open state at this level) does not meet it
+    rows[0]["finger_rel_error"] = None
+    assert goal_lines(rows, ref)[1].endswith("a none; m none")
