@@ -35,16 +35,22 @@ def plot_palm(result: dict, point_answer: dict, path: str, pressure: dict | None
     ax.plot(d, solid, color="C0", lw=1.8, label="palm-centre path, stable")
     ax.plot(d, dashed, color="C0", lw=1.8, ls="--", label="unstable")
     ax.axhline(0, color="k", lw=0.5)
+    # each marked value with its estimated error as a bar (model.error_by_metric; none: no bar)
+    errors = result["model"].get("error_by_metric", {})
+    bar = lambda key: errors.get(key)  # noqa: E731
+    pm = lambda key: "" if bar(key) is None else f" ± {bar(key):.2g}"  # noqa: E731
     if result["opening_force_N"] is not None:
         i = int(np.argmax(F == result["opening_force_N"]))
-        ax.plot(d[i], F[i], "v", color="C3", ms=8, label=f"opening force {result['opening_force_N']:.3g} N")
+        ax.errorbar(d[i], F[i], yerr=bar("opening_force_N"), fmt="v", color="C3", ms=8, capsize=3,
+                    label=f"opening force {result['opening_force_N']:.3g}{pm('opening_force_N')} N")
     if result["trigger_force_N"] is not None:
         i = int(np.argmax(F == -result["trigger_force_N"]))
-        ax.plot(d[i], F[i], "^", color="C1", ms=8, label=f"trigger force {result['trigger_force_N']:.3g} N")
+        ax.errorbar(d[i], F[i], yerr=bar("trigger_force_N"), fmt="^", color="C1", ms=8, capsize=3,
+                    label=f"trigger force {result['trigger_force_N']:.3g}{pm('trigger_force_N')} N")
     ax.plot([0], [0], "o", color="C2", ms=8, mfc="none", mew=2, label="closed (as molded)")
     if result["open_stroke_mm"] is not None:
-        ax.plot([result["open_stroke_mm"]], [0], "o", color="C4", ms=8, mfc="none", mew=2,
-                label=f"open, stroke {result['open_stroke_mm']:.3g} mm")
+        ax.errorbar([result["open_stroke_mm"]], [0], xerr=bar("open_stroke_mm"), fmt="o", color="C4", ms=8, mfc="none",
+                    mew=2, capsize=3, label=f"open, stroke {result['open_stroke_mm']:.3g}{pm('open_stroke_mm')} mm")
     ax.set_ylabel("force on the palm centre (N)")
     m = result["model"]
     ax.set_title(f"{result['name']}: {m['level']} level, {m['resolution']} elements, "
@@ -64,8 +70,8 @@ def plot_palm(result: dict, point_answer: dict, path: str, pressure: dict | None
             ap.plot(dp, p, color=colour, lw=1.6, label=label)
             if result.get(key) is not None:
                 i = int(np.argmin(np.abs(p - result[key])))
-                ap.plot(dp[i], p[i], "v" if key.startswith("opening") else "^", color=colour, ms=8,
-                        label=f"{key.split('_')[0]} pressure {result[key]:.3g} kPa")
+                ap.errorbar(dp[i], p[i], yerr=bar(key), fmt="v" if key.startswith("opening") else "^", color=colour,
+                            ms=8, capsize=3, label=f"{key.split('_')[0]} pressure {result[key]:.3g}{pm(key)} kPa")
         ap.axhline(0, color="k", lw=0.5)
         ap.set_ylabel("chamber pressure (kPa)")
         ap.legend(fontsize=8)
