@@ -29,7 +29,7 @@ import statistics
 from importlib import resources
 from pathlib import Path
 
-from gsgcad.analysis.model_form import OWN_ERRORS, rim_ratio, work_scale
+from gsgcad.analysis.model_form import OWN_ERRORS, OwnError, rim_ratio
 from gsgcad.analysis.palm import run_level
 from gsgcad.analysis.reference import reference_palm
 from gsgcad.analysis.reference_store import load_reference, reference_key, save_reference
@@ -95,12 +95,15 @@ def _relative_error(m: dict, ref: dict, key: str, scale_key: str | None = None) 
     return None if v is None or vr is None else abs(v - vr) / abs(scale)
 
 
-def _barrier_error(m: dict, ref: dict) -> float | None:
-    """The energy barriers' difference over the reference's work scale; None unless both are
-    bistable (a monostable palm's barrier is no barrier)."""
-    if not (m.get("bistable") and ref.get("bistable")):
+def _own_error(m: dict, ref: dict, own: OwnError) -> float | None:
+    """The error of one of `model_form.OWN_ERRORS`: relative to the reference's value, or to its
+    scale there (the barrier's: F_open x stroke); None where either side has no such metric (or
+    scale: a monostable palm's barrier is no barrier)."""
+    if own.scale is None:
+        return _relative_error(m, ref, own.metric)
+    if own.scale(m) is None or own.scale(ref) is None:
         return None
-    return abs(m["energy_barrier_mJ"] - ref["energy_barrier_mJ"]) / work_scale(ref)
+    return abs(m[own.metric] - ref[own.metric]) / own.scale(ref)
 
 
 def _reference(name: str, spec: GripperSpec, store: Path | None, progress) -> tuple[dict, bool]:
@@ -156,9 +159,7 @@ def bench(base: GripperSpec, repeat: int = 3, progress=print, held_out: dict[str
                              "pressure_rel_error": _relative_error(m, reference[name], "opening_pressure_kPa"),
                              "closing_rel_error": _relative_error(m, reference[name], "closing_pressure_kPa",
                                                                   "opening_pressure_kPa"),
-                             "finger_rel_error": _relative_error(m, reference[name], "finger_opening_deg"),
-                             "stroke_rel_error": _relative_error(m, reference[name], "open_stroke_mm"),
-                             "barrier_rel_error": _barrier_error(m, reference[name]),
+                             **{own.key: _own_error(m, reference[name], own) for own in OWN_ERRORS},
                              "opening_force_N": m["opening_force_N"], "F_min_N": m["F_min_N"]})
     return {"reference": reference, "rows": rows, "level_errors": level_form_errors(rows, reference)}
 
@@ -192,9 +193,9 @@ def level_form_errors(rows: list[dict], reference: dict | None = None) -> dict:
         if unmeasured:
             source += f"; the reference failed on {', '.join(unmeasured)}"
         out[level] = {"rel_error": max(errs) if errs else None, "source": source}
-        for key, _, _ in OWN_ERRORS:
-            own = [r[key] for r in ok if r.get(key) is not None]
-            out[level][key] = max(own) if own else None
+        for own in OWN_ERRORS:
+            measured = [r[own.key] for r in ok if r.get(own.key) is not None]
+            out[level][own.key] = max(measured) if measured else None
         by_rim = [{"case": case, "rim_ratio": reference[case]["rim_ratio"], "rel_error": e}
                   for case, e in sorted(worst.items()) if "rim_ratio" in (reference or {}).get(case, {})]
         if by_rim:
@@ -250,7 +251,7 @@ def bench_table(result: dict) -> str:
                      f"est. error {ref['model']['estimated_rel_error']:.2g}")
     known = lambda x, digits: "unknown" if x is None else fmt(x, digits)  # noqa: E731
     for level, e in result["level_errors"].items():
-        own = "".join(f"; {metric.rsplit('_', 1)[0].replace('_', ' ')} {known(e.get(key), 4)}" for key, metric, _ in OWN_ERRORS)
+        own = "".join(f"; {o.metric.rsplit('_', 1)[0].replace('_', ' ')} {known(e.get(o.key), 4)}" for o in OWN_ERRORS)
         lines.append(f"model-form error, {level}: {known(e['rel_error'], 3)}{own}")
     lines += goal_lines(result["rows"], result["reference"])
     return "\n".join(lines)

@@ -14,24 +14,37 @@ over the measured palms in order of the ratio). Outside the measured ratios no e
 
 from __future__ import annotations
 
-from gsgcad.spec import GripperSpec
+from typing import Callable, NamedTuple
 
-# The metrics that carry their own error estimate, apart from the forces and pressures the
-# tolerance is about: (its key in level_errors.json and the bench's rows, the metric, its key in
-# the answer's `model`). Each is the worst the bench measured over every palm (these follow the
-# dome, not the rim: the finger opening's and the stroke's worst are on templates, the barrier's
-# on the thin dome). The energy barrier's is relative to the work scale F_open x open stroke (as
-# the trough's to F_open): near the monostable border the barrier itself goes to zero.
-OWN_ERRORS = (("finger_rel_error", "finger_opening_deg", "finger_opening_rel_error"),
-              ("stroke_rel_error", "open_stroke_mm", "open_stroke_rel_error"),
-              ("barrier_rel_error", "energy_barrier_mJ", "energy_barrier_rel_error"))
+from gsgcad.spec import GripperSpec
 
 
 def work_scale(metrics: dict) -> float | None:
-    """F_open x open stroke (N mm = mJ), the scale of the energy barrier's error; None without an
-    open state."""
+    """F_open x open stroke (N mm = mJ), the scale of the energy barrier's error; None unless the
+    palm is bistable (a monostable palm's barrier is no barrier)."""
     f, s = metrics.get("opening_force_N"), metrics.get("open_stroke_mm")
-    return None if f is None or s is None else f * s
+    return None if not metrics.get("bistable") or f is None or s is None else f * s
+
+
+class OwnError(NamedTuple):
+    """A metric with its own error estimate: `key` in level_errors.json and the bench's rows, the
+    `metric`, `name` in the answer's `model`, and the `scale` its error is measured against (None:
+    the metric itself)."""
+
+    key: str
+    metric: str
+    name: str
+    scale: Callable[[dict], float | None] | None = None
+
+
+# The metrics that carry their own error estimate, apart from the forces and pressures the
+# tolerance is about. Each is the worst the bench measured over every palm (these follow the dome,
+# not the rim: the finger opening's and the stroke's worst are on templates, the barrier's on the
+# thin dome). The energy barrier's is relative to the work scale F_open x open stroke (as the
+# trough's to F_open): near the monostable border the barrier itself goes to zero.
+OWN_ERRORS = (OwnError("finger_rel_error", "finger_opening_deg", "finger_opening_rel_error"),
+              OwnError("stroke_rel_error", "open_stroke_mm", "open_stroke_rel_error"),
+              OwnError("barrier_rel_error", "energy_barrier_mJ", "energy_barrier_rel_error", work_scale))
 
 
 def rim_ratio(spec: GripperSpec) -> float:
@@ -83,5 +96,5 @@ def design_error(level_table: dict, spec: GripperSpec) -> dict:
         where = (f"rim/wall thickness {ratio:.3g}: the worst of the measured palms with rims no stiffer "
                  f"(measured at {span})" if e is not None else
                  f"rim/wall thickness {ratio:.3g} is outside the measured {span}: no error measured")
-    return {"rel_error": e, **{k: level_table.get(k) for k, _, _ in OWN_ERRORS},
+    return {"rel_error": e, **{own.key: level_table.get(own.key) for own in OWN_ERRORS},
             "source": f"{level_table['source']}; {where}"}

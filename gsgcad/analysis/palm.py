@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from importlib import resources
 
 from gsgcad.analysis.metrics import palm_centre_metrics, pressure_metrics, vacuum_metrics
-from gsgcad.analysis.model_form import OWN_ERRORS, design_error, work_scale
+from gsgcad.analysis.model_form import OWN_ERRORS, OwnError, design_error
 from gsgcad.analysis.palm_arch import arch_case
 from gsgcad.analysis.palm_shell import open_state, shell_case
 from gsgcad.errors import AnalysisError
@@ -47,7 +47,7 @@ def level_errors(spec: GripperSpec) -> dict:
     table = json.loads(resources.files("gsgcad.analysis").joinpath("level_errors.json").read_text())
     table = {k: design_error(v, spec) for k, v in table.items()}
     unknown = lambda x: float("inf") if x is None else x  # noqa: E731
-    return {k: v | {key: unknown(v.get(key)) for key in ("rel_error", *(own for own, _, _ in OWN_ERRORS))}
+    return {k: v | {key: unknown(v.get(key)) for key in ("rel_error", *(own.key for own in OWN_ERRORS))}
             for k, v in table.items()}
 
 
@@ -146,7 +146,7 @@ def _model(run: LevelRun, disc: float, form: dict, tol: float, prev: LevelRun) -
     model_err = form["rel_error"]
     est = disc + model_err
     known = lambda x: x if x != float("inf") else None  # noqa: E731 - JSON has no infinity: unknown
-    own = {name: known(_own_error(prev.metrics, run.metrics, metric, form[key])) for key, metric, name in OWN_ERRORS}
+    own = {o.name: known(_own_error(prev.metrics, run.metrics, o, form[o.key])) for o in OWN_ERRORS}
     return {"level": run.level, "resolution": run.resolution, "estimated_rel_error": known(est),
             "tolerance": tol, "tolerance_met": est <= tol,
             "discretisation_rel_error": known(disc), "model_form_rel_error": known(model_err), **own,
@@ -154,14 +154,15 @@ def _model(run: LevelRun, disc: float, form: dict, tol: float, prev: LevelRun) -
             "wall_time_s": run.wall_time_s + prev.wall_time_s}
 
 
-def _own_error(coarse: dict, fine: dict, metric: str, form: float) -> float:
+def _own_error(coarse: dict, fine: dict, own: OwnError, form: float) -> float:
     """A metric's own estimated error relative to its value: Richardson between the resolutions plus
-    the level's measured model-form error. The energy barrier's two are relative to the work scale
-    F_open x open stroke (as the bench measures it) and turned into its own relative error here:
-    near the monostable border, where the barrier vanishes, it grows without bound."""
-    if metric != "energy_barrier_mJ":
-        return richardson(coarse, fine, (metric,)) + form
-    scale, barrier = work_scale(fine), fine.get(metric)
-    if scale is None or not barrier or work_scale(coarse) is None:
-        return float("inf")  # no open state (or none at the coarser resolution): no barrier to estimate
-    return (abs(barrier - coarse[metric]) / (2**ORDER - 1) / scale + form) * scale / barrier
+    the level's measured model-form error. Where the bench measures it against a scale (the energy
+    barrier's: F_open x open stroke), both are on that scale and turned into the metric's own
+    relative error here: near the monostable border, where the barrier vanishes, it grows without
+    bound."""
+    if own.scale is None:
+        return richardson(coarse, fine, (own.metric,)) + form
+    scale, value = own.scale(fine), fine.get(own.metric)
+    if scale is None or not value or own.scale(coarse) is None:
+        return float("inf")  # no such state (or none at the coarser resolution): nothing to estimate
+    return (abs(value - coarse[own.metric]) / (2**ORDER - 1) / scale + form) * scale / abs(value)

@@ -13,10 +13,7 @@ estimate or the metric is not defined (a monostable palm's trigger force, stroke
 from __future__ import annotations
 
 from gsgcad.analysis.model_form import OWN_ERRORS
-
-# metric -> the metric the estimate's error of it is relative to
-_ON_ESTIMATE = {"opening_force_N": "opening_force_N", "trigger_force_N": "opening_force_N",
-                "opening_pressure_kPa": "opening_pressure_kPa", "closing_pressure_kPa": "opening_pressure_kPa"}
+from gsgcad.analysis.palm import FORCE_KEYS, PRESSURE_KEYS, SCALES
 
 
 def metric_errors(result: dict) -> dict[str, float | None]:
@@ -28,14 +25,15 @@ def metric_errors(result: dict) -> dict[str, float | None]:
     def scaled(rel, value):
         return None if rel is None or value is None else rel * abs(value)
 
-    out = {k: scaled(est, result[scale]) if result[k] is not None else None
-           for k, scale in _ON_ESTIMATE.items() if k in result}
+    # the metrics the tolerance's estimate is about, each relative to the metric the ladder scales it by
+    out = {k: scaled(est, result[SCALES.get(k, k)]) if result[k] is not None else None
+           for k in FORCE_KEYS + PRESSURE_KEYS if k in result}
     bistable = bool(result.get("bistable"))
     if "bistability_margin" in result:
         out["bistability_margin"] = None if est is None or not bistable else est * (1 + result["bistability_margin"])
-    for _, metric, name in OWN_ERRORS:
-        if metric in result:
-            out[metric] = scaled(model.get(name), result[metric]) if bistable else None
+    for own in OWN_ERRORS:
+        if own.metric in result:
+            out[own.metric] = scaled(model.get(own.name), result[own.metric]) if bistable else None
     return out
 
 

@@ -36,8 +36,7 @@ def plot_palm(result: dict, point_answer: dict, path: str, pressure: dict | None
     ax.plot(d, dashed, color="C0", lw=1.8, ls="--", label="unstable")
     ax.axhline(0, color="k", lw=0.5)
     # each marked value with its estimated error as a bar (model.error_by_metric; none: no bar)
-    errors = result["model"].get("error_by_metric", {})
-    bar = lambda key: errors.get(key)  # noqa: E731
+    bar = result["model"].get("error_by_metric", {}).get
     pm = lambda key: "" if bar(key) is None else f" ± {bar(key):.2g}"  # noqa: E731
     if result["opening_force_N"] is not None:
         i = int(np.argmax(F == result["opening_force_N"]))

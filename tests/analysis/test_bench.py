@@ -2,8 +2,11 @@
 
 import pytest
 
-from gsgcad.analysis.bench import (BENCH_RESOLUTIONS, _barrier_error, _errors, _relative_error, bench_table, goal_lines,
+from gsgcad.analysis.bench import (BENCH_RESOLUTIONS, _errors, _own_error, _relative_error, bench_table, goal_lines,
                                    level_form_errors)
+from gsgcad.analysis.model_form import OWN_ERRORS
+
+BARRIER = next(own for own in OWN_ERRORS if own.metric == "energy_barrier_mJ")
 
 
 def test_errors_are_relative_to_the_reference_opening_force():
@@ -43,8 +46,9 @@ def test_the_stroke_and_the_energy_barrier_carry_their_own_errors_the_barrier_s_
     mine = {"bistable": True, "opening_force_N": 0.31, "open_stroke_mm": 14.7, "energy_barrier_mJ": 0.0855}
     assert _relative_error(mine, ref, "open_stroke_mm") == pytest.approx(0.02)
     # 5 % of the barrier, 0.1 % of F_open x stroke (4.5 mJ): near the border the barrier goes to 0
-    assert _barrier_error(mine, ref) == pytest.approx(0.0045 / 4.5)
-    assert _barrier_error(mine | {"bistable": False}, ref) is None and _barrier_error(mine, ref | {"bistable": False}) is None
+    assert _own_error(mine, ref, BARRIER) == pytest.approx(0.0045 / 4.5)
+    assert _own_error(mine | {"bistable": False}, ref, BARRIER) is None
+    assert _own_error(mine, ref | {"bistable": False}, BARRIER) is None
     fine = BENCH_RESOLUTIONS["shell"][-1]
     rows = [_row("a", "shell", fine, 0.01, 0.01) | {"stroke_rel_error": 0.02, "barrier_rel_error": 0.001},
             _row("b", "shell", fine, 0.01, 0.01) | {"stroke_rel_error": 0.01, "barrier_rel_error": None},

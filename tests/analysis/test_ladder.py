@@ -18,7 +18,8 @@ def calls(monkeypatch, templates):
         made.append((level, n, pressure))
         f = TRUE[level] + SLOPE[level] / n**2
         # the barrier converges as the force does; the stroke is already converged
-        metrics = {"opening_force_N": f, "trigger_force_N": 0.5 * f, "open_stroke_mm": 10.0, "energy_barrier_mJ": 0.1 * f}
+        metrics = {"opening_force_N": f, "trigger_force_N": 0.5 * f, "bistable": True, "open_stroke_mm": 10.0,
+                   "energy_barrier_mJ": 0.1 * f}
         if pressure:
             metrics |= {"opening_pressure_kPa": 2 * f, "closing_pressure_kPa": -f}
         return LevelRun(level, n, metrics, {}, {} if pressure else None, 0.001)
