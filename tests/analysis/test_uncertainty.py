@@ -78,3 +78,13 @@ def test_a_margin_within_its_error_is_said_to_leave_the_palm_possibly_monostable
 
 TEXT = {"level": "shell", "resolution": 16, "tolerance": 0.05, "tolerance_met": True, "discretisation_rel_error": 0.01,
         "model_form_rel_error": 0.03, "model_form_source": "test", "wall_time_s": 0.1}
+
+
+def test_each_grasp_answer_says_what_made_it_and_that_its_error_is_not_estimated(templates):
+    result, run, _ = analyze(templates["gsg_paper"])
+    assert result["objects"] and all(
+        o["model"] | {"error_note": None} == {"level": "grasp", "solver": "SOCP (cvxpy, Clarabel)", "palm_level": run.level,
+                                              "palm_resolution": run.resolution, "estimated_rel_error": None,
+                                              "error_note": None}
+        and o["model"]["error_note"].startswith("no error estimated: no reference level measures the grasp model")
+        for o in result["objects"])
