@@ -16,6 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from gsgcad.analysis.snap_metrics import linear_zero
+
 
 @dataclass(frozen=True)
 class SnapReading:
@@ -118,15 +120,10 @@ def _piece_area(dd: np.ndarray, ff: np.ndarray, fall: int, rise: int) -> float:
     start, end = max(fall, 0), min(rise + 1, last)
     x, y = np.array(dd[start:end + 1], float), np.array(ff[start:end + 1], float)
     if fall >= 0:  # the linear zero in the first step
-        x[0], y[0] = _linear_zero(dd, ff, fall), 0.0
+        x[0], y[0] = linear_zero(dd, ff, fall), 0.0
     if rise <= last - 1:
-        x[-1], y[-1] = _linear_zero(dd, ff, rise), 0.0
+        x[-1], y[-1] = linear_zero(dd, ff, rise), 0.0
     return float(np.trapezoid(y, x))
-
-
-def _linear_zero(x: np.ndarray, f: np.ndarray, k: int) -> float:
-    """Where f, linear between samples k and k + 1 of x, is zero."""
-    return float(x[k] + f[k] / (f[k] - f[k + 1]) * (x[k + 1] - x[k]))
 
 
 def _zero(spline: CubicSpline, tau: np.ndarray, ff: np.ndarray, k: int) -> float:
@@ -136,13 +133,13 @@ def _zero(spline: CubicSpline, tau: np.ndarray, ff: np.ndarray, k: int) -> float
     roots = np.roots(spline.c[:, k, 1])  # F's cubic on step k, in tau - tau[k]
     real = roots[np.isreal(roots)].real
     inside = real[(real >= 0) & (real <= h)]
-    return float(tau[k] + inside[0]) if inside.size else _linear_zero(tau, ff, k)
+    return float(tau[k] + inside[0]) if inside.size else linear_zero(tau, ff, k)
 
 
 def _trapezoid_barrier(d: np.ndarray, F: np.ndarray, i: int, i_open: int, d_open: float) -> float:
     """The lobe's area by the trapezoidal rule, from the linear zero crossing after sample i to
     the open state at d_open."""
-    dd = np.concatenate([[_linear_zero(d, F, i)], d[i + 1:i_open], [d_open]])
+    dd = np.concatenate([[linear_zero(d, F, i)], d[i + 1:i_open], [d_open]])
     ff = np.concatenate([[0.0], F[i + 1:i_open], [0.0]])
     return float(-np.trapezoid(ff, dd))
 

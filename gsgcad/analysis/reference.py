@@ -62,7 +62,7 @@ from gsgcad.analysis.reference_model import CLEARANCE, SMOOTHING, PalmModel, pal
 from gsgcad.analysis.reference_solver import (Control, Path, PressureLoad, Secant, Stroke, _set_values,
                                               _values, follow, follow_arclength)
 from gsgcad.analysis.metrics import palm_centre_metrics, pressure_metrics
-from gsgcad.analysis.snap_metrics import first_maximum, parabola_extreme, path_answer
+from gsgcad.analysis.snap_metrics import first_maximum, linear_zero, parabola_extreme, path_answer
 from gsgcad.errors import AnalysisError
 from gsgcad.materials import material
 from gsgcad.spec import GripperSpec
@@ -260,9 +260,7 @@ def _open_state(closing: dict) -> dict[str, float]:
     if crossing.size == 0:
         raise AnalysisError(f"reference closing path: the pressure does not fall below zero from the open state "
                             f"({p.size} samples, {p.min():.3g} to {p.max():.3g} kPa): no open state to read")
-    i = int(crossing[0])
-    w = p[i] / (p[i] - p[i + 1])
-    return {k: float(closing[k][i] + w * (closing[k][i + 1] - closing[k][i])) for k in ("d_mm", "rim_rot")}
+    return {k: linear_zero(closing[k], p, int(crossing[0])) for k in ("d_mm", "rim_rot")}
 
 
 def _closing_pressure(p: np.ndarray, s: np.ndarray) -> float | None:

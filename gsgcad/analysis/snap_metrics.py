@@ -26,6 +26,11 @@ def parabola_extreme(d: np.ndarray, y: np.ndarray, i: int) -> tuple[float, float
     return float(x), float(np.polyval(c, x))
 
 
+def linear_zero(x: np.ndarray, f: np.ndarray, k: int) -> float:
+    """x, linear between samples k and k + 1, where f (linear there too) is zero."""
+    return float(x[k] + f[k] / (f[k] - f[k + 1]) * (x[k + 1] - x[k]))
+
+
 def first_maximum(d: np.ndarray, y: np.ndarray, drop: float = 0.05) -> tuple[int, float, float] | None:
     """Index and refined (d, y) of the first maximum of y that y then falls from by more than
     `drop` of its value before exceeding it (a limit point, not a ripple of a coarse contact
@@ -60,10 +65,9 @@ def path_answer(d: np.ndarray, y: np.ndarray, record: dict[str, np.ndarray] | No
     stable = []
     for i in range(i_min, len(y) - 1):
         if y[i] < 0 <= y[i + 1]:
-            w = y[i] / (y[i] - y[i + 1])
-            stable.append({"load_factor": 0.0, "displacement": -float(d[i] + w * (d[i + 1] - d[i]))})
+            stable.append({"load_factor": 0.0, "displacement": -linear_zero(d, y, i)})
             if record:
-                stable[0]["record"] = {k: float(v[i] + w * (v[i + 1] - v[i])) for k, v in record.items()}
+                stable[0]["record"] = {k: linear_zero(v, y, i) for k, v in record.items()}
             break
     critical = [{"kind": "max", "load_factor": float(y[i_max]), "displacement": -float(d[i_max])}]
     if i_min > i_max:

@@ -42,13 +42,10 @@ def onset_lines(result: dict) -> list[str]:
 
 def analysis_summary(result: dict) -> str:
     lines = [f"{result['name']}"]
-    errors = result["model"].get("error_by_metric", {})
     for key, label, unit in ROWS:
         if key in result:
-            pm = f" ± {errors[key]:.2g}" if errors.get(key) is not None else ""
-            if key == "bistable" and margin_within_error(result):
-                pm = f" {MAY_BE_MONOSTABLE}"
-            lines.append(f"  {label:<20}{value_text(result[key]):>10} {unit:<4}{pm}".rstrip())
+            pm = error_text(result, key)
+            lines.append(f"  {label:<20}{value_text(result[key]):>10} {unit:<4}{' ' + pm if pm else ''}".rstrip())
     lines += [f"  {result['bistability_note']}"] if result.get("bistability_note") else []
     lines += [f"  {line}" for line in onset_lines(result)]
     m = result["model"]
@@ -59,6 +56,16 @@ def analysis_summary(result: dict) -> str:
                  f"{e(m['model_form_rel_error'])}: {m['model_form_source']}); {met} the tolerance {m['tolerance']:g}; "
                  f"{own_estimates(m)}; {m['wall_time_s']:.3g} s")
     return "\n".join(lines)
+
+
+def error_text(result: dict, key: str) -> str | None:
+    """A metric's estimated error as the answer prints it: "± e" in the metric's unit
+    (model.error_by_metric), for `bistable` the note that its margin lies within its error, None
+    where there is no estimate."""
+    if key == "bistable" and margin_within_error(result):
+        return MAY_BE_MONOSTABLE
+    e = result["model"].get("error_by_metric", {}).get(key)
+    return None if e is None else f"± {e:.2g}"
 
 
 def own_estimates(model: dict) -> str:

@@ -13,8 +13,7 @@ import yaml
 
 from gsgcad import __version__
 from gsgcad.analysis.grasp import NO_ESTIMATE
-from gsgcad.analysis.uncertainty import margin_within_error
-from gsgcad.report.analysis_text import MAY_BE_MONOSTABLE, ROWS, onset_lines, own_estimates, value_text
+from gsgcad.report.analysis_text import ROWS, error_text, onset_lines, own_estimates, value_text
 from gsgcad.spec import GripperSpec, spec_to_dict
 
 
@@ -29,9 +28,8 @@ def report_markdown(spec: GripperSpec, analysis: dict, manifest: dict, images: d
             f"{m['model_form_source']}); tolerance {m['tolerance']:g} "
             f"{'met' if m['tolerance_met'] else '**not met**'}; {own_estimates(m)}; {m['wall_time_s']:.3g} s.", "",
             "| metric | value | est. error |", "|---|---|---|"]
-    errors = m.get("error_by_metric", {}) | ({"bistable": MAY_BE_MONOSTABLE} if margin_within_error(analysis) else {})
-    bar = lambda e, unit: "—" if e is None else e if isinstance(e, str) else f"± {e:.2g} {unit}".strip()  # noqa: E731
-    out += [f"| {label} | {value_text(analysis.get(key), unit)} | {bar(errors.get(key), unit)} |"
+    bar = lambda e, unit: "—" if e is None else f"{e} {unit}".strip()  # noqa: E731
+    out += [f"| {label} | {value_text(analysis.get(key), unit)} | {bar(error_text(analysis, key), unit)} |"
             for key, label, unit in ROWS if key in analysis]
     notes = ([analysis["bistability_note"]] if analysis.get("bistability_note") else []) + onset_lines(analysis)
     out += [""] + [f"{line[0].upper()}{line[1:]}." for line in notes]
