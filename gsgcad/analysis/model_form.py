@@ -5,7 +5,8 @@ The bench measures each level's error against the reference level on a handful o
 is stiff: the shell's junction was fitted on rims thinner than the dome, and on the paper's palm
 with its rim wall 2 and 3.5 times as thick (1.2 and 2.1 mm) its opening pressure is 2.5 and 6.2 %
 low against 1.2 % high (64 elements against the references at 8): the dome, held nearer clamped,
-bends stiffer than the shell's linear small-strain bending does (README, the dome alone).
+is where the shell's dome alone opens low (2.0-6.6 % clamped, 0.9-3.2 % high on a roller; README,
+the dome alone).
 So the error is read against the rim's stiffness, the rim-to-dome wall thickness ratio
 rim_thickness / wall_thickness: the worst error the bench measured on any palm whose rim is no
 stiffer than the design's, linear between the ratios where that worst rises (a running maximum

@@ -143,13 +143,14 @@ def shell_case(spec: GripperSpec, dome_elements: int = 32, load: str = "point", 
     return case
 
 
-def dome_case(spec: GripperSpec, dome_elements: int = 64, edge: str = "roller") -> dict:
-    """The palm's dome alone as a shell case under chamber pressure (`shell_case`'s "pressure"
-    load, material and sheet), its rim "clamped" or on a "roller" (held axially, free to slide and
-    turn): the textbook caps the reference level also runs (`reference.dome_opening_pressure`), to measure
-    the dome's own error apart from the rim junction's. Elements graded towards the rim as the
-    palm's unfused dome is (RIM_GRADING)."""
-    case = shell_case(spec, dome_elements, "pressure")
+def dome_case(spec: GripperSpec, dome_elements: int = 64, edge: str = "roller", load: str = "pressure") -> dict:
+    """The palm's dome alone as a shell case under chamber pressure or the apex load (`shell_case`'s
+    "pressure" or "point" load, material and sheet), its rim "clamped" or on a "roller" (held
+    axially, free to slide and turn): the textbook caps the reference level also runs
+    (`reference.dome_opening_pressure`, `reference.dome_point_path`), to measure the dome's own
+    error apart from the rim junction's. Elements graded towards the rim as the palm's unfused dome
+    is (RIM_GRADING)."""
+    case = shell_case(spec, dome_elements, load)
     m = palm_meridian(spec, 2)
     s = np.linspace(0.0, 1.0, dome_elements + 1)
     r, z = m.dome_point(m.rim_angle * (s + RIM_GRADING / np.pi * np.sin(np.pi * s)))

@@ -8,7 +8,8 @@ continuation on an axisymmetric, nearly incompressible Yeoh model (see reference
 supports and loads), and returns the metrics of DESIGN.md §2 (computed by gsgcad.analysis.metrics,
 as for the other levels) with the paths and the model's accuracy. Lengths mm, forces N, pressures
 kPa, energies mJ. `dome_opening_pressure(spec, rim)`: the opening pressure of the dome alone,
-clamped or on a roller (the shell's dome measured apart from its junction). The displacement d is
+clamped or on a roller, and `dome_point_path(spec)` its opening force and trough on a roller (the
+shell's dome measured apart from its junction). The displacement d is
 the mid-surface apex's, positive downwards; F > 0 pushes the palm centre down (towards open),
 F < 0 holds it back (the object pushing up). The finger opening is
 the rim's rotation at the open state, read as the turn of the line across the rim block's bottom
@@ -282,6 +283,22 @@ def dome_opening_pressure(spec: GripperSpec, rim: Rim, resolution: int = 2) -> f
     model = palm_model(palm_mesh(spec, resolution, rim), hyperelastic(material(spec.palm.material)), None)
     return _opening_pressure(pressure_path(model, 2.5 * spec.palm.dome_rise),
                              f"reference dome ({rim} rim, resolution {resolution})")
+
+
+def dome_point_path(spec: GripperSpec, resolution: int = 2, indenter_radius: float = 1.0) -> dict:
+    """The palm's dome alone on a roller (`palm_mesh`), pushed at its centre by a sphere of
+    `indenter_radius` mm (`palm_centre_path`) at `resolution` quad9 elements through the wall:
+    opening_force_N and F_min_N (its trough), the dome's own error under the object's load apart
+    from the junction's (`palm_shell.dome_case` with the apex load). (Clamped, the path turns too
+    sharply past the opening force for the continuation to follow.)"""
+    model = palm_model(palm_mesh(spec, resolution, "roller"), hyperelastic(material(spec.palm.material)),
+                       indenter_radius)
+    path = palm_centre_path(model, indenter_radius, 2.5 * spec.palm.dome_rise)
+    answer = path_answer(path["d_mm"], path["F_N"])
+    if answer is None:
+        raise AnalysisError(f"reference dome (roller rim, resolution {resolution}): the force rises to "
+                            f"d = {path['d_mm'][-1]:.3g} mm without a limit point")
+    return {"opening_force_N": palm_centre_metrics(answer)["opening_force_N"], "F_min_N": float(np.min(path["F_N"]))}
 
 
 def _opening_pressure(path: dict, what: str) -> float:

@@ -101,8 +101,9 @@ def palm_mesh(spec: GripperSpec, resolution: int = 2, rim: Rim = "wall", grading
     thickness away from the corner.
 
     `rim`: "wall" meshes the rim wall too and clamps its top (the gripper: bonded to the cap);
-    "clamped" and "roller" mesh the dome alone, its end face clamped, or its mid-surface rim point
-    held axially only (free to slide and rotate): the textbook caps of DESIGN.md §4."""
+    "clamped" and "roller" mesh the dome alone, ending in the section normal to its mid-surface at
+    the rim (as a shell's edge), that end face clamped, or its mid-surface rim point held axially
+    only (free to slide and rotate): the textbook caps of DESIGN.md §4."""
     if resolution < 1:
         raise ValueError("resolution must be >= 1")
     m = palm_meridian(spec, 2)
@@ -113,8 +114,12 @@ def palm_mesh(spec: GripperSpec, resolution: int = 2, rim: Rim = "wall", grading
     n_s = max(2, math.ceil(R * m.rim_angle / hs))
     n_t = resolution
     # Dome grid (2 n_s + 1) x (2 n_t + 1): xi apex -> rim, eta lower -> upper skin. Each skin is the
-    # sphere of radius R + eta about the mid-surface centre, swept to its own end angle so that the
-    # last column lies on r = a.
+    # sphere of radius R + eta about the mid-surface centre. In the palm each is swept to its own end
+    # angle so that the last column lies on r = a, the wall's inner face; the dome alone ends, as a
+    # shell's edge does, in the section normal to its mid-surface at the rim, every skin swept to
+    # the mid-surface's end angle. (Cut on r = a, the clamped section is 1/cos(phi_rim) times as
+    # tall and leans 58 degrees off the normal on the paper palm: its clamped dome opened at
+    # 6.93 kPa against 6.17 cut normal, 12 % more, which is the junction's geometry, not the dome's.)
     length = R * m.rim_angle
     xi = _quadratic(_ends(length, n_s, grading, "end", t) / length)[:, None]
     eta = _quadratic(_ends(t, n_t, grading, "both", t / 2))
@@ -125,9 +130,10 @@ def palm_mesh(spec: GripperSpec, resolution: int = 2, rim: Rim = "wall", grading
     near = np.clip(1 - length * (1 - xi) / t, 0.0, 1.0)
     even = _quadratic(np.linspace(0.0, t, n_t + 1))
     rad = R - t / 2 + even + near * (eta - even)
-    phi = xi * np.arcsin(a / rad)
+    phi = xi * np.arcsin(a / (rad if rim == "wall" else R))
     dome = np.stack([rad * np.sin(phi), zc + rad * np.cos(phi)], axis=-1)
-    dome[-1, :, 0] = a
+    if rim == "wall":
+        dome[-1, :, 0] = a
     z_join = dome[-1, :, 1]                 # the dome's end face on the wall, bottom to top
     # Wall grid: radial columns a -> D/2; rows: the dome's end-face nodes, then up to the cap.
     n_w = max(resolution, math.ceil((w.r_out - w.r_in) / hs))

@@ -47,11 +47,10 @@ The shell case (a dict, e.g. parsed JSON; units mm, N, MPa, rad):
   or nearly so with bulk modulus K (the volumetric energy K (J - 1)^2 / 2, felupe's); E and nu
   are then not used, bending is linear at the law's small-strain modulus ("bending": "linear",
   the default) or, "layered", the Yeoh sheet at each of three layers' Green strains E + zeta K
-  (`shell_kernels.yeoh_sheet`): the rubber bends at its membrane's stretch. A cap squeezed by
-  its pressure thickens and bends stiffer: the palm's dome alone, clamped, opens 12-17 % below
-  felupe's solid with linear bending on five of six bench domes, within 2 % layered but the thick dome's +6 %
-  (`benchmarks/dome_alone.py`). The palm's shell case keeps linear bending: its junction was
-  fitted with it.
+  (`shell_kernels.yeoh_sheet`): the rubber bends at its membrane's stretch. Against felupe's
+  dome alone, cut as the shell's edge (`benchmarks/dome_alone.py`, six bench domes under chamber
+  pressure), layered bending opens the clamped ones 1.1-20 % high and those on a roller 2.7-8.0 %
+  high, linear bending 2.0-6.6 % low and 0.9-3.2 % high: the palm's shell case bends linearly.
 - transverse_shear: "kirchhoff" (the default) holds the director normal by a penalty;
   "physical" gives the segment Reissner-Mindlin shear, 5/6 G t (G from E and nu, or the Yeoh
   law's small-strain modulus), its strain the angle between director and normal. Not where a

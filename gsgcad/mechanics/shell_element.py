@@ -164,10 +164,10 @@ class Mesh:
         in biaxial stretch than the incompressible one. Bending stays linear at the small-strain
         modulus (`small_strain`; bending strains are t/R, small), unless `layered`: then each of
         three layers through the thickness is the Yeoh sheet at its own Green strains E + zeta K
-        (`shell_kernels.yeoh_sheet`), so the rubber bends at the stretch the membrane is at: a dome
-        squeezed by its chamber's pressure stiffens in bending, as the solid does (the palm's dome
-        alone, clamped: opening pressure 12-17 % below the reference's on five of six bench domes with
-        linear bending, within 2 % but the thick dome's +6 % layered; `benchmarks/dome_alone.py`)."""
+        (`shell_kernels.yeoh_sheet`), so the rubber bends at the stretch the membrane is at (the
+        palm's dome alone under chamber pressure against felupe's: 1.1-20 % high clamped, 2.7-8.0 %
+        on a roller, where the linear bending is 2.0-6.6 % low and 0.9-3.2 % high;
+        `benchmarks/dome_alone.py`)."""
         cmat = self.material()
         sig = np.matmul(cmat, e[:, :, None])[:, :, 0]
         if self.yeoh:

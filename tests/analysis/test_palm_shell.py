@@ -6,11 +6,13 @@ import numpy as np
 import pytest
 
 from gsgcad.analysis.bench import REFERENCE_INDENTER_MM, STORE, hard_cases
-from gsgcad.analysis.metrics import pressure_metrics
+from gsgcad.analysis.metrics import palm_centre_metrics, pressure_metrics, read_path
 from gsgcad.analysis.palm import analyze_palm, run_level
 from gsgcad.analysis.palm_shell import dome_case, shell_case
-from gsgcad.analysis.reference import dome_opening_pressure
+from gsgcad.analysis.reference import dome_opening_pressure, dome_point_path
+from gsgcad.analysis.reference_mesh import palm_mesh
 from gsgcad.analysis.reference_store import load_reference, reference_key
+from gsgcad.geometry.profile import palm_meridian
 from gsgcad.mechanics import analyze_shell
 from gsgcad.mechanics.shell import trace_shell
 from gsgcad.spec import load_spec
@@ -75,16 +77,43 @@ def test_every_critical_point_on_a_fine_palm_path_is_refined_and_on_the_path(tem
     assert all(abs(c.index[1] - c.index[0]) == 1 for c in limits)
 
 
-def test_layered_bending_brings_the_clamped_dome_to_the_reference_and_linear_bending_does_not(templates):
-    # the palm's dome alone, clamped: the chamber's pressure squeezes it, the rubber thickens and
-    # bends stiffer than at its small-strain modulus (felupe at 2 elements through the wall: 6.923
-    # kPa, 0.04 % from 4; shell 64 linear 6.03 kPa, layered 6.80)
+def test_the_dome_alone_ends_in_the_section_normal_to_its_mid_surface_as_the_shells_edge(templates):
+    # felupe's dome alone is the shell's dome: cut normal to the mid-surface at the rim, not on the
+    # wall's face r = a as the palm's dome is (there its clamped section stood 1/cos(phi_rim) tall)
+    spec = templates["gsg_paper"]
+    m = palm_meridian(spec, 2)
+    for rim in ("clamped", "roller"):
+        pm = palm_mesh(spec, 2, rim)
+        z, r = pm.mesh.points[pm.rim].T
+        angle = np.arctan2(r, z - m.center_z)  # each end-face node's angle about the sphere's centre
+        assert np.ptp(angle) < 1e-12 and angle[0] == pytest.approx(m.rim_angle, abs=1e-12)
+        assert np.ptp(np.hypot(r, z - m.center_z)) == pytest.approx(spec.palm.wall_thickness, rel=1e-9)
+
+
+def test_the_clamped_dome_alone_opens_near_linear_bending_and_layered_bending_overshoots(templates):
+    # cut as the shell's edge, the dome alone under chamber pressure (felupe at 2 elements through
+    # the wall: 6.177 kPa, 0.09 % from 4; shell 64 linear 6.027 kPa, -2.4 %, layered 6.80, +10 %):
+    # the small-strain bending the palm's shell uses is the nearer. (Cut on r = a the clamped
+    # section's lean made felupe's dome open at 6.92 kPa, which layered bending seemed to match.)
     spec = templates["gsg_paper"]
     ref = dome_opening_pressure(spec, "clamped", 2)
     linear = pressure_metrics(analyze_shell(dome_case(spec, 64, "clamped")))["opening_pressure_kPa"]
     layered = pressure_metrics(analyze_shell(dome_case(spec, 64, "clamped") | {"bending": "layered"}))["opening_pressure_kPa"]
-    assert linear / ref < 0.9
-    assert abs(layered / ref - 1) < 0.025
+    assert abs(linear / ref - 1) < 0.03
+    assert layered / ref > 1.08
+
+
+def test_the_dome_alone_pushed_on_a_roller_opens_within_2_percent_and_its_trough_is_shallow(templates):
+    # under the object's load, apart from the junction (felupe at 1 element through the wall, its
+    # sphere 1 mm: 0.2362 N, 0.16 % from 4; shell 64: 0.2328 N): the opening force is the shell's
+    # to 1.5 %, the trough 3-4 % of it shallow, the dome's own error, which the palm's junction fit
+    # cancels (the templates' troughs within 0.5 %)
+    spec = templates["gsg_paper"]
+    ref = dome_point_path(spec, 1)
+    answer = analyze_shell(dome_case(spec, 64, "roller", "point"))
+    f_open, trough = palm_centre_metrics(answer)["opening_force_N"], read_path(answer)[2].trough
+    assert abs(f_open / ref["opening_force_N"] - 1) < 0.02
+    assert 0.02 < (trough - ref["F_min_N"]) / ref["opening_force_N"] < 0.06
 
 
 def test_the_finger_opening_is_the_rim_blocks_turn_as_the_references_bottom_face_reads_it(templates):
