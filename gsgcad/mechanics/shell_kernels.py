@@ -26,8 +26,11 @@ the nodal dofs to y: exact first and second derivatives of the same discrete ene
 The follower pressure is `shell_element.pressure_terms` at n = 0, integrated in closed form.
 
 Band storage and the L·D·Lᵀ are those of the frame engine (`kernels`: ``ab[i − j, j] = K[i, j]``).
-``cache=True`` as there; numba's on-disk cache is keyed on this file alone, and `correct_band`'s
-machine code includes the `kernels` it calls (newton_start, factor_solve, ldl_band, arc_update, ...):
+Compiled with the frame kernels' options (``kernels._JIT``: cached, and numpy's error model, so
+no zero test guards each division: the palm's assembly 37.5 -> 34.9 us at 16 dome elements and
+121 -> 106 at 64 against Python's, medians of 30 x 200 beside the previous module in one process,
+session 10; results bitwise the same); numba's on-disk cache is keyed on this file
+alone, and `correct_band`'s machine code includes the `kernels` it calls (newton_start, factor_solve, ldl_band, arc_update, ...):
 `jit_cache.drop_stale` deletes this file's cache when kernels.py changed since it was made.
 """
 
@@ -40,7 +43,7 @@ from numba import njit
 
 from gsgcad.mechanics import kernels
 from gsgcad.mechanics.jit_cache import drop_stale
-from gsgcad.mechanics.kernels import (CONVERGED, CONVERGED_UNTRUSTED, FAILED, UNTRUSTED, arc_update, converged,
+from gsgcad.mechanics.kernels import (_JIT, CONVERGED, CONVERGED_UNTRUSTED, FAILED, UNTRUSTED, arc_update, converged,
                                      factor_solve, newton_start)
 
 drop_stale(__file__, [kernels.__file__])
@@ -49,7 +52,7 @@ _TWO_PI = 2.0 * math.pi
 _AY = np.array([[0, 2], [1, 2], [3, 4]] * 2)  # y entries of each nodal dof: u_r (a1, rho), u_z (a2), beta (psi, kap)
 
 
-@njit(cache=True)
+@njit(**_JIT)
 def yeoh_membrane(e_s, e_th, gam, t0, law, sig, tan):
     """Yeoh sheet in plane stress (see `shell_element.Mesh.stress`): membrane resultants sig (3,) and
     their tangent tan (3, 3) on (eps_s, eps_th, gam_sth), written in place. law: [C10, C20, C30, K]
@@ -81,7 +84,7 @@ def yeoh_membrane(e_s, e_th, gam, t0, law, sig, tan):
             tan[i, j] = t0 * (w2 * di[i] * di[j] + w1 * dii)
 
 
-@njit(cache=True)
+@njit(**_JIT)
 def _thickness_stretch(c11, c22, d, law):
     """(C33, (D C33)^(-1/3)) at u = C33^(1/3) where the energy of `_compressible_sheet` is
     stationary in C33 (plane stress): Newton on W_u (u rather than C33, so Ī1 = T / (D^(1/3) u) costs no power) from the
@@ -112,7 +115,7 @@ def _thickness_stretch(c11, c22, d, law):
     return u * u * u, d3 / u
 
 
-@njit(cache=True)
+@njit(**_JIT)
 def _compressible_sheet(e_s, e_th, gam, t0, law, sig, tan):
     """Plane stress of the nearly incompressible Yeoh law (felupe's SolidBodyNearlyIncompressible):
     W = f(Ī1 − 3) + K (J − 1)² / 2, Ī1 = J^(−2/3) tr C, with the thickness stretch squared x = C33
@@ -164,7 +167,7 @@ def _compressible_sheet(e_s, e_th, gam, t0, law, sig, tan):
 _LAYERS = ((-math.sqrt(0.6), 5.0 / 9.0), (0.0, 8.0 / 9.0), (math.sqrt(0.6), 5.0 / 9.0))
 
 
-@njit(cache=True)
+@njit(**_JIT)
 def yeoh_sheet(e, lever2, t0, law, sig, tan, s3, k3):
     """The Yeoh sheet through its thickness: resultants sig (6,) and tangent tan (6, 6) on
     e = (eps_s, eps_th, gam_sth, kap_s, kap_th, kap_sth), written in place; s3 (3,), k3 (3, 3) work.
@@ -189,7 +192,7 @@ def yeoh_sheet(e, lever2, t0, law, sig, tan, s3, k3):
                 tan[i + 3, j + 3] += z * z * k3[i, j]
 
 
-@njit(cache=True)
+@njit(**_JIT)
 def yeoh_stress(e, t, law, sig, cmat):
     """The rubber's resultants per element: `yeoh_membrane` into rows/blocks 0:3 of sig (ne, 8) and
     cmat (ne, 8, 8), or, for the layered sheet (law[4] > 0), `yeoh_sheet` into 0:6 (the bending
@@ -211,7 +214,7 @@ def yeoh_stress(e, t, law, sig, cmat):
                 cmat[el, i, j] = k6[i, j]
 
 
-@njit(cache=True)
+@njit(**_JIT)
 def scratch():
     """Work arrays of `element`, made once per assembly: H (5, 5), the y-coefficients AC (6, 2),
     H A (5, 6), the layered sheet's strains (6,), resultants (6,) and tangent (6, 6), a layer's
@@ -220,7 +223,7 @@ def scratch():
             np.empty(3), np.empty((3, 3)))
 
 
-@njit(cache=True)
+@njit(**_JIT)
 def _pull_back(gy, H, AC, HA, w, f, k):
     """Add w Aᵀ gy to f (6,) and w Aᵀ H A to k (6, 6): a gradient gy (5,) and Hessian H (5, 5) in
     y = A q (A's two nonzeros per nodal dof at y entries _AY, coefficients AC) onto the nodal dofs."""
@@ -238,7 +241,7 @@ def _pull_back(gy, H, AC, HA, w, f, k):
                 k[b, a] += v
 
 
-@njit(cache=True)
+@njit(**_JIT)
 def element(el, r0, z0, L0, R0, phi0, cmat, t, yeoh, p, skin, st, fe, ke, fp, kp, wk):
     """Element el at nodal state st [u_r1, u_z1, beta1, u_r2, u_z2, beta2]: internal force fe (6,),
     stiffness ke (6, 6), follower-pressure load fp (6,) and its derivative kp = dfp/dq (6, 6),
@@ -363,7 +366,7 @@ def element(el, r0, z0, L0, R0, phi0, cmat, t, yeoh, p, skin, st, fe, ke, fp, kp
     _pull_back((rho * a1 / la, rho * a2 / la, la, 0.0, 0.0), H, AC, HA, cA, fp, kp)
 
 
-@njit(cache=True)
+@njit(**_JIT)
 def element_terms(r0, z0, L0, R0, phi0, cmat, t, yeoh, p, skin, state):
     """`element` for every element at the nodal state (nn, 3): fe, ke, fp, kp stacked over elements."""
     ne = L0.shape[0]
@@ -378,7 +381,7 @@ def element_terms(r0, z0, L0, R0, phi0, cmat, t, yeoh, p, skin, state):
     return fe, ke, fp, kp
 
 
-@njit(cache=True)
+@njit(**_JIT)
 def assemble_band(r0, z0, L0, R0, phi0, cmat, t, yeoh, p, skin, edofs, dead, springs, u, lam, kl, r, ab, f):
     """Residual f_int − λ f_ext + springs·u into r (n,), the lower band of its tangent into ab
     (kl + 1, n) and the load f_ext(u) into f (n,); all three zero on entry. edofs (ne, 6): free-dof
@@ -414,7 +417,7 @@ def assemble_band(r0, z0, L0, R0, phi0, cmat, t, yeoh, p, skin, edofs, dead, spr
     return ok
 
 
-@njit(cache=True)
+@njit(**_JIT)
 def correct_band(r0, z0, L0, R0, phi0, cmat, t, yeoh, p, skin, edofs, dead, springs, kl, growth,
                  base_u, base_lam, tu, tlam, h, u0, lam0, w2, c2, tw, tol, max_iter, floor):
     """``arclength.Arc.correct``'s Newton loop on the hyperplane ⟨t, x − base⟩ = h from the guess
