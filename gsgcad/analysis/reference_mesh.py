@@ -118,7 +118,7 @@ def palm_mesh(spec: GripperSpec, resolution: int = 2, rim: Rim = "wall", grading
     # angle so that the last column lies on r = a, the wall's inner face; the dome alone ends, as a
     # shell's edge does, in the section normal to its mid-surface at the rim, every skin swept to
     # the mid-surface's end angle. (Cut on r = a, the clamped section is 1/cos(phi_rim) times as
-    # tall and leans 58 degrees off the normal on the paper palm: its clamped dome opened at
+    # tall and leans 62 degrees off the normal on the paper palm: its clamped dome opened at
     # 6.93 kPa against 6.17 cut normal, 12 % more, which is the junction's geometry, not the dome's.)
     length = R * m.rim_angle
     xi = _quadratic(_ends(length, n_s, grading, "end", t) / length)[:, None]
