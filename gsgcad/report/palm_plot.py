@@ -12,6 +12,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from scipy.integrate import cumulative_trapezoid  # noqa: E402
 
+from gsgcad.report.analysis_text import error_text  # noqa: E402
+
 
 def plot_palm(result: dict, point_answer: dict, path: str, pressure: dict | None = None,
               vacuum: dict | None = None) -> None:
@@ -37,7 +39,7 @@ def plot_palm(result: dict, point_answer: dict, path: str, pressure: dict | None
     ax.axhline(0, color="k", lw=0.5)
     # each marked value with its estimated error as a bar (model.error_by_metric; none: no bar)
     bar = result["model"].get("error_by_metric", {}).get
-    pm = lambda key: "" if bar(key) is None else f" ± {bar(key):.2g}"  # noqa: E731
+    pm = lambda key: f" {error_text(result, key)}" if bar(key) is not None else ""  # noqa: E731
     if result["opening_force_N"] is not None:
         i = int(np.argmax(F == result["opening_force_N"]))
         ax.errorbar(d[i], F[i], yerr=bar("opening_force_N"), fmt="v", color="C3", ms=8, capsize=3,
